@@ -1,0 +1,14 @@
+# One library per concern; dependencies point one way:
+# geometry, eos -> particles -> neighbors -> wls -> scheme -> time -> app
+#                                scene, reference, io/config, io/output -> app
+add_subdirectory(geometry)
+add_subdirectory(eos)
+add_subdirectory(particles)
+add_subdirectory(neighbors)
+add_subdirectory(wls)
+add_subdirectory(scene)
+add_subdirectory(reference)
+add_subdirectory(io)
+add_subdirectory(scheme)
+add_subdirectory(time)
+add_subdirectory(app)

@@ -1,0 +1,2 @@
+add_library(lpm_eos INTERFACE)
+target_include_directories(lpm_eos INTERFACE ${PROJECT_SOURCE_DIR}/src)

@@ -1,0 +1,44 @@
+#pragma once
+// The computational box: extent and which axes are periodic. Periodic axes use the
+// minimum-image convention, so neighbour radii must stay below half the box length.
+#include <array>
+#include <cmath>
+
+#include "geometry/Vec.hpp"
+
+namespace lpm {
+
+template <int D>
+struct Box {
+  Vec<D> lo = Vec<D>::Zero();
+  Vec<D> hi = Vec<D>::Ones();
+  std::array<bool, D> periodic{};
+
+  Vec<D> length() const { return hi - lo; }
+
+  // x_j - x_i with periodic axes wrapped to the nearest image.
+  Vec<D> displacement(const Vec<D>& xi, const Vec<D>& xj) const {
+    Vec<D> d = xj - xi;
+    for (int k = 0; k < D; ++k) {
+      if (periodic[k]) {
+        const double L = hi[k] - lo[k];
+        d[k] -= L * std::round(d[k] / L);
+      }
+    }
+    return d;
+  }
+
+  // Maps a position back into [lo, hi) along periodic axes.
+  Vec<D> wrap(Vec<D> x) const {
+    for (int k = 0; k < D; ++k) {
+      if (periodic[k]) {
+        const double L = hi[k] - lo[k];
+        x[k] = lo[k] + (x[k] - lo[k]) - L * std::floor((x[k] - lo[k]) / L);
+        if (x[k] >= hi[k]) x[k] = lo[k];
+      }
+    }
+    return x;
+  }
+};
+
+}  // namespace lpm

@@ -1,0 +1,2 @@
+add_library(lpm_particles INTERFACE)
+target_link_libraries(lpm_particles INTERFACE lpm_geometry)
