@@ -1,1 +1,2 @@
-# placeholder: owned by the io work
+add_subdirectory(config)
+add_subdirectory(output)

@@ -1,1 +1,2 @@
-# placeholder: owned by the neighbors work
+add_library(lpm_neighbors STATIC CellList.cpp KdTree.cpp NeighborSearch.cpp)
+target_link_libraries(lpm_neighbors PUBLIC lpm_geometry PRIVATE nanoflann::nanoflann)

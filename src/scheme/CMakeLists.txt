@@ -1,1 +1,2 @@
-# placeholder: owned by the scheme work
+add_library(lpm_scheme STATIC Sweep.cpp)
+target_link_libraries(lpm_scheme PUBLIC lpm_wls lpm_eos lpm_particles)

@@ -1,0 +1,106 @@
+// lpm: the command line. `lpm run`, `lpm check`, `lpm info`.
+// Exit codes: 0 success, 1 run failed (unstable, I/O), 2 bad input (problem file, --set, flags).
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "app/Run.hpp"
+#include "io/config/ProblemConfig.hpp"
+#include "neighbors/NeighborSearch.hpp"
+#include "scene/Lattice.hpp"
+#include "wls/Options.hpp"
+#include "geometry/Shapes.hpp"
+
+namespace {
+
+void print_check(const lpm::ProblemSpec& spec) {
+  fmt::print("{}: valid ({}D, {} fluid object{})\n", spec.path, spec.dimension, spec.fluids.size(),
+             spec.fluids.size() == 1 ? "" : "s");
+  std::size_t w = 0;
+  for (const auto& k : spec.resolved) w = std::max(w, k.path.size() + 3 + k.value.size());
+  for (const auto& k : spec.resolved) {
+    const std::string kv = k.path + " = " + k.value;
+    fmt::print("  {:<{}}  # {}{}\n", kv, w, k.defaulted ? "(default) " : "", k.doc);
+  }
+  fmt::print("  output times: {}\n", fmt::join(spec.output.times, ", "));
+}
+
+void print_info() {
+  fmt::print("lpm {} (git {})\n", lpm::code_version(), lpm::git_revision());
+  fmt::print("Second-order upwind Lagrangian particle method for compressible flow.\n\nLibraries:\n");
+  for (const auto& [name, version] : lpm::library_versions()) fmt::print("  {:<14} {}\n", name, version);
+  auto list = [](const char* what, const std::vector<std::string>& v) {
+    fmt::print("{:<16} {}\n", what, fmt::join(v, ", "));
+  };
+  fmt::print("\n");
+  list("schemes:", lpm::scheme_method_names());
+  list("limiters:", lpm::limiter_names());
+  list("integrators:", lpm::integrator_names());
+  list("eos:", {"polytropic", "stiffened_gas"});
+  list("geometries:", lpm::shape_kinds());
+  list("lattices:", lpm::lattice_kinds());
+  list("boundaries:", lpm::boundary_kind_names());
+  list("initial kinds:", lpm::initial_kind_names());
+  list("neighbor search:", {"automatic", "cell_list", "kd_tree"});
+  list("wls weights:", {"uniform", "inverse_distance", "gaussian", "wendland"});
+  list("output fields:", lpm::output_field_names());
+  std::vector<std::string> problems;
+  for (const char* dir : {LPM_PROBLEMS_DIR, "problems"}) {
+    std::error_code ec;
+    for (const auto& e : std::filesystem::directory_iterator(dir, ec))
+      if (e.path().extension() == ".toml") problems.push_back(e.path().stem().string());
+    if (!problems.empty()) break;
+  }
+  std::sort(problems.begin(), problems.end());
+  list("problems:", problems);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"lpm: second-order upwind Lagrangian particle method for compressible flow"};
+  app.require_subcommand(1);
+  std::string problem, output;
+  std::vector<std::string> overrides;
+
+  auto* run = app.add_subcommand("run", "Run a problem file");
+  run->add_option("problem", problem, "Problem file (TOML)")->required();
+  run->add_option("--set", overrides, "Override a key: section.key=value (repeatable)");
+  run->add_option("--output", output, "Output directory (default: output.directory of the problem)");
+
+  auto* check = app.add_subcommand("check", "Parse and validate a problem file, print the resolved configuration");
+  check->add_option("problem", problem, "Problem file (TOML)")->required();
+  check->add_option("--set", overrides, "Override a key: section.key=value (repeatable)");
+
+  app.add_subcommand("info", "Version, libraries, and the schemes, EOS, geometries and problems known");
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? 0 : 2;
+  }
+
+  try {
+    if (app.got_subcommand("info")) {
+      print_info();
+      return 0;
+    }
+    const lpm::ProblemSpec spec = lpm::read_problem(problem, overrides);
+    if (app.got_subcommand("check")) {
+      print_check(spec);
+      return 0;
+    }
+    return lpm::run_problem(spec, std::filesystem::path(output.empty() ? spec.output.directory : output));
+  } catch (const lpm::ConfigError& e) {
+    std::fprintf(stderr, "lpm: error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "lpm: error: %s\n", e.what());
+    return 1;
+  }
+}

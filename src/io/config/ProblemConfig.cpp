@@ -1,0 +1,288 @@
+#include "io/config/ProblemConfig.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <sstream>
+
+namespace lpm {
+
+const std::vector<std::string>& boundary_kind_names() {
+  static const std::vector<std::string> v{"periodic", "wall", "free"};
+  return v;
+}
+const char* boundary_kind_name(BoundaryKind k) {
+  switch (k) {
+    case BoundaryKind::Periodic: return "periodic";
+    case BoundaryKind::Wall: return "wall";
+    case BoundaryKind::FreeSurface: return "free";
+  }
+  return "?";
+}
+const std::vector<std::string>& initial_kind_names() {
+  static const std::vector<std::string> v{"uniform", "gaussian_pulse", "riemann", "sound_wave"};
+  return v;
+}
+const std::vector<std::string>& scheme_method_names() {
+  static const std::vector<std::string> v{"upwind", "beam_warming", "beam_warming_frozen", "beam_warming_limited"};
+  return v;
+}
+const std::vector<std::string>& limiter_names() {
+  static const std::vector<std::string> v{"van_leer", "mc", "minmod"};
+  return v;
+}
+const std::vector<std::string>& integrator_names() {
+  static const std::vector<std::string> v{"native"};
+  return v;
+}
+const std::vector<std::string>& output_field_names() {
+  static const std::vector<std::string> v{"velocity", "pressure", "density", "specific_volume", "internal_energy",
+                                          "material"};
+  return v;
+}
+
+namespace {
+
+const std::vector<std::string> kShapes{"line", "box", "disk", "sphere", "annulus", "shell", "union"};
+const std::vector<std::string> kLattices{"uniform", "square", "hexagonal", "cubic", "hcp"};
+const std::vector<std::string> kSearch{"automatic", "cell_list", "kd_tree"};
+const std::vector<std::string> kWeights{"uniform", "inverse_distance", "gaussian", "wendland"};
+
+std::vector<double> vec_of(const Section& s, const std::string& key, int dim, const std::string& doc) {
+  auto v = s.numbers(key, doc);
+  s.require(static_cast<int>(v.size()) == dim, key, fmt::format("expected {} components, got {}", dim, v.size()));
+  return v;
+}
+
+ShapeSpec read_shape(const Section& g, int dim) {
+  ShapeSpec s;
+  s.kind = g.choice("shape", kShapes, "Geometry of the fluid object.");
+  const bool ok_dim = s.kind == "box" || s.kind == "union" || (s.kind == "line" && dim == 1) ||
+                      ((s.kind == "disk" || s.kind == "annulus") && dim == 2) ||
+                      ((s.kind == "sphere" || s.kind == "shell") && dim == 3);
+  g.require(ok_dim, "shape", fmt::format("shape \"{}\" does not exist in {}D", s.kind, dim));
+  if (s.kind == "line" || s.kind == "box") {
+    s.lo = vec_of(g, "lo", dim, "Lower corner.");
+    s.hi = vec_of(g, "hi", dim, "Upper corner.");
+    for (int k = 0; k < dim; ++k) g.require(s.hi[k] > s.lo[k], "hi", "must exceed lo in every component");
+  } else if (s.kind == "union") {
+    auto parts = g.tables("parts");
+    g.require(!parts.empty(), "parts", "a union needs at least one part ([[...parts]])");
+    for (auto& p : parts) s.parts.push_back(read_shape(p, dim));
+  } else {
+    s.center = vec_of(g, "center", dim, "Centre.");
+    s.radius = g.number("radius", "Outer radius.");
+    g.require(s.radius > 0, "radius", "must be > 0");
+    if (s.kind == "annulus" || s.kind == "shell") {
+      s.inner_radius = g.number("inner_radius", "Inner radius.");
+      g.require(s.inner_radius >= 0 && s.inner_radius < s.radius, "inner_radius", "must be in [0, radius)");
+    }
+  }
+  return s;
+}
+
+Eos read_eos(const Section& e) {
+  const std::string type = e.choice("type", {"polytropic", "stiffened_gas"}, "Equation of state.");
+  const double gamma = e.number("gamma", "Adiabatic exponent.");
+  e.require(gamma > 1.0, "gamma", fmt::format("must be > 1, got {}", gamma));
+  if (type == "polytropic") return Polytropic{gamma};
+  const double Pinf = e.number("Pinf", 0.0, "Stiffening pressure (liquids: large).");
+  e.require(Pinf >= 0.0, "Pinf", "must be >= 0");
+  const double einf = e.number("einf", 0.0, "Energy offset; does not enter the dynamics.");
+  return StiffenedGas{gamma, Pinf, einf};
+}
+
+void check_state(const Section& s, const FluidState& st, const Eos& eos) {
+  s.require(st.density > 0, "density", fmt::format("must be > 0, got {}", st.density));
+  s.require(is_valid_state(eos, st.pressure, 1.0 / st.density), "pressure",
+            fmt::format("{} is not a valid state for this EOS (P must exceed {})", st.pressure, pressure_floor(eos)));
+}
+
+FluidState read_state(const Section& s, int dim, const Eos& eos) {
+  FluidState st;
+  st.density = s.number("density", "Density rho = 1/V.");
+  st.pressure = s.number("pressure", "Pressure.");
+  if (s.has("velocity")) {
+    st.velocity = vec_of(s, "velocity", dim, "Velocity.");
+  } else {
+    st.velocity.assign(dim, 0.0);
+    s.number("velocity", 0.0, "Velocity (all components; default at rest).");
+  }
+  check_state(s, st, eos);
+  return st;
+}
+
+InitialSpec read_initial(const Section& s, int dim, const Eos& eos) {
+  InitialSpec in;
+  in.kind = s.choice("kind", initial_kind_names(), "Initial condition (problem generator).");
+  if (in.kind == "uniform") {
+    in.state = read_state(s, dim, eos);
+  } else if (in.kind == "gaussian_pulse") {
+    in.state = read_state(s, dim, eos);
+    in.amplitude = s.number("amplitude", "P = pressure + amplitude exp(-width |x - center|^2).");
+    in.width = s.number("width", "Exponent coefficient of the Gaussian.");
+    s.require(in.width > 0, "width", "must be > 0");
+    in.center = s.has("center") ? vec_of(s, "center", dim, "Centre of the pulse.") : std::vector<double>(dim, 0.0);
+    s.require(in.state.pressure + std::min(0.0, in.amplitude) > pressure_floor(eos), "amplitude",
+              "the pulse would reach an invalid pressure");
+  } else if (in.kind == "riemann") {
+    in.state = read_state(s.required_table("left"), dim, eos);
+    in.right = read_state(s.required_table("right"), dim, eos);
+    in.position = s.number("position", 0.0, "Position of the discontinuity along axis.");
+    in.axis = static_cast<int>(s.integer("axis", 0, "Axis normal to the discontinuity (0 = x)."));
+    s.require(in.axis >= 0 && in.axis < dim, "axis", fmt::format("must be in [0, {}]", dim - 1));
+  } else if (in.kind == "sound_wave") {
+    in.state = read_state(s, dim, eos);
+    in.amplitude = s.number("amplitude", "Relative density amplitude of the right-going wave.");
+    s.require(std::abs(in.amplitude) < 0.1, "amplitude", "a linear wave needs |amplitude| < 0.1");
+    in.wavelength = s.number("wavelength", "Wavelength (fit the periodic box).");
+    s.require(in.wavelength > 0, "wavelength", "must be > 0");
+    in.axis = static_cast<int>(s.integer("axis", 0, "Propagation axis."));
+    s.require(in.axis >= 0 && in.axis < dim, "axis", fmt::format("must be in [0, {}]", dim - 1));
+  }
+  return in;
+}
+
+}  // namespace
+
+ProblemSpec read_problem_text(const std::string& path, const std::string& text,
+                              const std::vector<std::string>& overrides) {
+  ConfigReader reader(path, text, overrides);
+  Section root(reader, &reader.root(), "");
+  ProblemSpec p;
+  p.path = path;
+  p.text = text;
+
+  const Section prob = root.required_table("problem");
+  p.name = prob.string("name", "Problem name; default output directory is output/<name>.");
+  p.dimension = static_cast<int>(prob.integer("dimension", "Spatial dimension: 1, 2 or 3."));
+  prob.require(p.dimension >= 1 && p.dimension <= 3, "dimension", fmt::format("must be 1, 2 or 3, got {}", p.dimension));
+  const int dim = p.dimension;
+
+  const Section dom = root.required_table("domain");
+  p.lo = vec_of(dom, "lo", dim, "Lower corner of the computational box.");
+  p.hi = vec_of(dom, "hi", dim, "Upper corner of the computational box.");
+  for (int k = 0; k < dim; ++k) dom.require(p.hi[k] > p.lo[k], "hi", "must exceed lo in every component");
+
+  const Section bnd = root.required_table("boundary");
+  static const char* axes[3] = {"x", "y", "z"};
+  for (int k = 0; k < dim; ++k) {
+    const std::string key = axes[k];
+    const std::string doc = fmt::format("Boundary along {}: one kind for both sides or [low, high].", key);
+    const toml::node* n = bnd.node(key);
+    if (!n) bnd.fail(key, "missing required key");
+    std::array<std::string, 2> sides;
+    if (n->is_string()) {
+      sides[0] = sides[1] = n->as_string()->get();
+    } else if (auto* a = n->as_array(); a && a->size() == 2 && a->get(0)->is_string() && a->get(1)->is_string()) {
+      sides[0] = a->get(0)->as_string()->get();
+      sides[1] = a->get(1)->as_string()->get();
+    } else {
+      bnd.fail(key, "expected a string or an array of two strings");
+    }
+    for (int s = 0; s < 2; ++s) {
+      const auto& names = boundary_kind_names();
+      auto it = std::find(names.begin(), names.end(), sides[s]);
+      if (it == names.end()) bnd.fail(key, fmt::format("\"{}\" is not one of periodic, wall, free", sides[s]));
+      p.boundary[k][s] = static_cast<BoundaryKind>(it - names.begin());
+    }
+    if ((p.boundary[k][0] == BoundaryKind::Periodic) != (p.boundary[k][1] == BoundaryKind::Periodic))
+      bnd.fail(key, "periodic must apply to both sides");
+    reader.record(bnd.key_path(key), fmt::format("[\"{}\", \"{}\"]", sides[0], sides[1]), doc, false);
+  }
+
+  const Section part = root.required_table("particles");
+  p.particles.spacing = part.number("spacing", "Lattice spacing h (nearest-neighbour distance).");
+  part.require(p.particles.spacing > 0, "spacing", fmt::format("must be > 0, got {}", p.particles.spacing));
+  const std::string default_lattice = dim == 1 ? "uniform" : dim == 2 ? "square" : "cubic";
+  p.particles.lattice = part.choice("lattice", kLattices, default_lattice, "Initial lattice.");
+  part.require((dim == 1) == (p.particles.lattice == "uniform") &&
+                   (dim != 2 || p.particles.lattice == "square" || p.particles.lattice == "hexagonal") &&
+                   (dim != 3 || p.particles.lattice == "cubic" || p.particles.lattice == "hcp"),
+               "lattice", fmt::format("lattice \"{}\" does not exist in {}D", p.particles.lattice, dim));
+  p.particles.perturbation = part.number("perturbation", 0.0, "Random displacement, as a fraction of spacing.");
+  part.require(p.particles.perturbation >= 0 && p.particles.perturbation < 0.5, "perturbation", "must be in [0, 0.5)");
+  p.particles.seed = part.integer("seed", 1, "Seed of the perturbation.");
+
+  auto fluids = root.tables("fluid");
+  if (fluids.empty()) reader.fail("fluid", nullptr, "missing required section [[fluid]]");
+  for (auto& f : fluids) {
+    FluidSpec fs;
+    fs.name = f.string("name", f.path(), "Name of the fluid object.");
+    fs.geometry = read_shape(f.required_table("geometry"), dim);
+    fs.eos = read_eos(f.required_table("eos"));
+    fs.initial = read_initial(f.required_table("initial"), dim, fs.eos);
+    fs.lattice = p.particles.lattice;
+    fs.spacing = p.particles.spacing;
+    p.fluids.push_back(std::move(fs));
+  }
+
+  const Section sch = root.required_table("scheme");
+  p.scheme.method = sch.choice("method", scheme_method_names(), "Spatial/temporal scheme.");
+  p.scheme.limiter = sch.choice("limiter", limiter_names(), "van_leer", "Limiter of beam_warming_limited.");
+  p.scheme.neighbor_search = sch.choice("neighbor_search", kSearch, "automatic", "Neighbour search structure.");
+  p.scheme.wls_weight = sch.choice("wls_weight", kWeights, "uniform", "Weight of the WLS fits.");
+  p.scheme.support = sch.number("support", dim == 1 ? 3.1 : 2.6, "Neighbour search radius in units of spacing.");
+  sch.require(p.scheme.support >= 1.0, "support", "must be >= 1 (in units of spacing)");
+
+  const Section tim = root.required_table("time");
+  p.time.integrator = tim.choice("integrator", integrator_names(), "native", "Time integrator.");
+  p.time.end_time = tim.number("end_time", "Final time.");
+  tim.require(p.time.end_time > 0, "end_time", "must be > 0");
+  p.time.cfl = tim.number("cfl", 0.5, "CFL number: dt = cfl * l_min / max(c, |u|).");
+  tim.require(p.time.cfl > 0 && p.time.cfl <= 1.0, "cfl", fmt::format("must be in (0, 1], got {}", p.time.cfl));
+  p.time.dt = tim.optional_number("dt", "Fixed time step (overrides cfl; must itself be stable).");
+  if (p.time.dt) tim.require(*p.time.dt > 0, "dt", "must be > 0");
+  p.time.max_steps = tim.integer("max_steps", 10000000, "Stop with an error after this many steps.");
+  tim.require(p.time.max_steps > 0, "max_steps", "must be > 0");
+  p.time.alternate_sweeps = tim.boolean("alternate_sweeps", true, "Alternate the Strang sweep order between steps.");
+
+  const Section out = root.table("output");
+  p.output.directory = out.string("directory", "output/" + p.name, "Output directory.");
+  auto times = out.optional_numbers("times", "Snapshot times.");
+  auto interval = out.optional_number("interval", "Snapshot interval (alternative to times).");
+  if (times && interval) out.fail("interval", "give either times or interval, not both");
+  if (times) {
+    p.output.times = *times;
+    for (double t : p.output.times)
+      out.require(t > 0 && t <= p.time.end_time * (1 + 1e-12), "times", "every time must be in (0, end_time]");
+    std::sort(p.output.times.begin(), p.output.times.end());
+  } else if (interval) {
+    out.require(*interval > 0, "interval", "must be > 0");
+    const long n = static_cast<long>(std::floor(p.time.end_time / *interval * (1 + 1e-12)));
+    for (long i = 1; i <= n; ++i) p.output.times.push_back(std::min(i * *interval, p.time.end_time));
+  }
+  if (p.output.times.empty() || p.output.times.back() < p.time.end_time * (1 - 1e-12))
+    p.output.times.push_back(p.time.end_time);
+  p.output.fields = out.strings("fields", output_field_names(), "Fields written to snapshots.");
+  for (const auto& f : p.output.fields) {
+    const auto& names = output_field_names();
+    if (std::find(names.begin(), names.end(), f) == names.end())
+      out.fail("fields", fmt::format("unknown field \"{}\"", f));
+  }
+  p.output.initial_snapshot = out.boolean("initial_snapshot", true, "Write a snapshot at t = 0.");
+  p.output.progress_seconds = out.number("progress_seconds", 2.0, "Seconds between progress lines (0: none).");
+  out.require(p.output.progress_seconds >= 0, "progress_seconds", "must be >= 0");
+
+  const Section ref = root.table("reference");
+  p.reference.kind = ref.choice("kind", {"auto", "none", "exact", "grid"}, "auto",
+                                "Reference for error norms: auto picks exact where known, else the grid solver.");
+  p.reference.grid_cells = ref.integer("grid_cells", 16384, "Cells of the fine-grid reference solver.");
+  ref.require(p.reference.grid_cells >= 16, "grid_cells", "must be >= 16");
+
+  reader.reject_unknown_keys();
+  p.resolved = reader.resolved();
+  return p;
+}
+
+ProblemSpec read_problem(const std::string& path, const std::vector<std::string>& overrides) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError(fmt::format("{}: cannot open problem file", path));
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return read_problem_text(path, ss.str(), overrides);
+}
+
+}  // namespace lpm

@@ -1,0 +1,115 @@
+#pragma once
+// The typed, validated problem description. Dimension-agnostic: vectors have `dimension`
+// entries. Produced by read_problem(); consumed by scene setup and the run driver.
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "eos/Eos.hpp"
+#include "io/config/Reader.hpp"
+
+namespace lpm {
+
+enum class BoundaryKind { Periodic, Wall, FreeSurface };
+const char* boundary_kind_name(BoundaryKind);
+const std::vector<std::string>& boundary_kind_names();
+
+struct ShapeSpec {
+  std::string kind;  // line, box, disk, sphere, annulus, shell, union
+  std::vector<double> lo, hi, center;
+  double radius = 0.0, inner_radius = 0.0;
+  std::vector<ShapeSpec> parts;  // union
+};
+
+struct FluidState {
+  double density = 1.0;
+  double pressure = 1.0;
+  std::vector<double> velocity;
+};
+
+// Initial conditions known to the code, by name (the problem generators).
+struct InitialSpec {
+  std::string kind;  // uniform, gaussian_pulse, riemann, sound_wave
+  FluidState state;  // uniform; background for gaussian_pulse and sound_wave; left state for riemann
+  FluidState right;  // riemann
+  double position = 0.0;  // riemann: discontinuity position along `axis`
+  int axis = 0;           // riemann, sound_wave: direction
+  double amplitude = 0.0;  // gaussian_pulse: pressure amplitude; sound_wave: relative density amplitude
+  double width = 0.0;      // gaussian_pulse: exponent coefficient a in exp(-a |x - c|^2)
+  std::vector<double> center;  // gaussian_pulse
+  double wavelength = 0.0;     // sound_wave
+};
+const std::vector<std::string>& initial_kind_names();
+
+struct FluidSpec {
+  std::string name;
+  ShapeSpec geometry;
+  Eos eos;
+  InitialSpec initial;
+  std::string lattice;
+  double spacing = 0.0;
+};
+
+struct ParticleSpec {
+  std::string lattice;
+  double spacing = 0.0;
+  double perturbation = 0.0;  // fraction of spacing
+  long seed = 1;
+};
+
+struct SchemeSpec {
+  std::string method;    // upwind, beam_warming, beam_warming_frozen, beam_warming_limited
+  std::string limiter;   // van_leer, mc, minmod
+  std::string neighbor_search;  // automatic, cell_list, kd_tree
+  std::string wls_weight;
+  double support = 0.0;  // neighbour search radius in units of spacing
+};
+const std::vector<std::string>& scheme_method_names();
+const std::vector<std::string>& limiter_names();
+
+struct TimeSpec {
+  std::string integrator;  // native
+  double end_time = 0.0;
+  double cfl = 0.5;
+  std::optional<double> dt;  // fixed step; otherwise CFL
+  long max_steps = 0;
+  bool alternate_sweeps = true;
+};
+const std::vector<std::string>& integrator_names();
+
+struct OutputSpec {
+  std::string directory;
+  std::vector<double> times;  // sorted, (0, end_time]
+  std::vector<std::string> fields;
+  bool initial_snapshot = true;
+  double progress_seconds = 2.0;
+};
+const std::vector<std::string>& output_field_names();
+
+struct ReferenceSpec {
+  std::string kind;  // auto, none, exact, grid
+  long grid_cells = 0;
+};
+
+struct ProblemSpec {
+  std::string name;
+  std::string path, text;
+  int dimension = 1;
+  std::vector<double> lo, hi;
+  std::array<std::array<BoundaryKind, 2>, 3> boundary{};
+  ParticleSpec particles;
+  std::vector<FluidSpec> fluids;
+  SchemeSpec scheme;
+  TimeSpec time;
+  OutputSpec output;
+  ReferenceSpec reference;
+  std::vector<ResolvedKey> resolved;  // every key with its value and doc, for `lpm check` and metadata
+};
+
+// Reads and validates a problem file; overrides are "section.key=value" strings.
+// Throws ConfigError naming file:line:col and key.
+ProblemSpec read_problem(const std::string& path, const std::vector<std::string>& overrides);
+ProblemSpec read_problem_text(const std::string& path, const std::string& text, const std::vector<std::string>& overrides);
+
+}  // namespace lpm

@@ -1,0 +1,217 @@
+#include "neighbors/CellList.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace lpm {
+namespace {
+
+template <int D>
+struct Extent {
+  Vec<D> lo;
+  Vec<D> hi;
+  double scale;  // magnitude of the coordinates involved, for search_slack
+};
+
+// Bounding box of the sources on open axes, the box itself on periodic ones.
+template <int D>
+Extent<D> search_extent(std::span<const Vec<D>> sources, const Box<D>& box) {
+  Extent<D> e{box.lo, box.hi, 0.0};
+  for (int k = 0; k < D; ++k) {
+    if (box.periodic[k] || sources.empty()) continue;
+    e.lo[k] = e.hi[k] = sources[0][k];
+    for (const auto& x : sources) {
+      e.lo[k] = std::min(e.lo[k], x[k]);
+      e.hi[k] = std::max(e.hi[k], x[k]);
+    }
+  }
+  e.scale = std::max(e.lo.cwiseAbs().maxCoeff(), e.hi.cwiseAbs().maxCoeff());
+  return e;
+}
+
+// Cells along axis k when cells are at least `width` wide.
+template <int D>
+double cells_along_axis(const Extent<D>& e, const Box<D>& box, int k, double width) {
+  const double length = e.hi[k] - e.lo[k];
+  if (box.periodic[k]) return std::max(1.0, std::floor(length / width));
+  return std::floor(length / width) + 1.0;
+}
+
+template <int D>
+double count_cells(const Extent<D>& e, const Box<D>& box, double width) {
+  double n = 1.0;
+  for (int k = 0; k < D; ++k) n *= cells_along_axis(e, box, k, width);
+  return n;
+}
+
+template <int D>
+CellGrid<D> make_grid(const Extent<D>& e, const Box<D>& box, double width) {
+  CellGrid<D> g;
+  g.origin = e.lo;
+  for (int k = 0; k < D; ++k) {
+    const double n = cells_along_axis(e, box, k, width);
+    g.cells_along[k] = static_cast<std::size_t>(n);
+    g.cell_size[k] = box.periodic[k] ? (e.hi[k] - e.lo[k]) / n : width;
+  }
+  return g;
+}
+
+template <int D>
+double min_cell_width(const Extent<D>& e, double radius) {
+  return radius + search_slack(radius, e.scale);
+}
+
+}  // namespace
+
+template <int D>
+std::size_t CellGrid<D>::cell_count() const {
+  std::size_t n = 1;
+  for (auto c : cells_along) n *= c;
+  return n;
+}
+
+template <int D>
+double fine_cell_count(std::span<const Vec<D>> sources, const Box<D>& box, double radius) {
+  check_search_radius(box, radius);
+  const auto e = search_extent(sources, box);
+  return count_cells(e, box, min_cell_width(e, radius));
+}
+
+template <int D>
+void CellList<D>::build(std::span<const Vec<D>> sources, const Box<D>& box, double radius) {
+  check_search_radius(box, radius);
+  box_ = box;
+  radius2_ = radius * radius;
+
+  const auto e = search_extent(sources, box);
+  const double max_cells = std::max(1.0, max_cells_per_point * static_cast<double>(sources.size()));
+  double width = min_cell_width(e, radius);
+  // Too many (mostly empty) cells for the points: coarsen rather than exhaust memory.
+  while (count_cells(e, box, width) > max_cells) width *= 1.5;
+  grid_ = make_grid(e, box, width);
+
+  std::size_t stride = 1;
+  for (int k = 0; k < D; ++k) {
+    stride_[k] = stride;
+    stride *= grid_.cells_along[k];
+  }
+  const std::size_t n_cells = stride;
+
+  // Counting sort by cell; stable, so each cell keeps ascending source indices.
+  cell_start_.assign(n_cells + 1, 0);
+  cell_of_.resize(sources.size());
+  for (std::size_t i = 0; i < sources.size(); ++i) {
+    const auto c = cell_coordinate(sources[i]);
+    std::size_t cell = 0;
+    for (int k = 0; k < D; ++k) {
+      const double last = static_cast<double>(grid_.cells_along[k] - 1);
+      cell += static_cast<std::size_t>(std::clamp(c[k], 0.0, last)) * stride_[k];
+    }
+    cell_of_[i] = cell;
+    ++cell_start_[cell + 1];
+  }
+  for (std::size_t c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
+
+  sorted_position_.resize(sources.size());
+  sorted_index_.resize(sources.size());
+  for (std::size_t i = 0; i < sources.size(); ++i) {
+    const Index slot = cell_start_[cell_of_[i]]++;
+    sorted_position_[slot] = box.wrap(sources[i]);
+    sorted_index_[slot] = static_cast<Index>(i);
+  }
+  // The fill advanced each start to the next cell's start: shift back.
+  for (std::size_t c = n_cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
+  cell_start_[0] = 0;
+}
+
+// Floor of the cell coordinate along each axis (unclamped), periodic axes wrapped first.
+template <int D>
+std::array<double, D> CellList<D>::cell_coordinate(const Vec<D>& x) const {
+  const Vec<D> xw = box_.wrap(x);
+  std::array<double, D> c;
+  for (int k = 0; k < D; ++k) c[k] = std::floor((xw[k] - grid_.origin[k]) / grid_.cell_size[k]);
+  return c;
+}
+
+template <int D>
+int CellList<D>::runs_to_visit(const std::array<double, D>& c, int k, std::array<CellRun, 2>& runs) const {
+  const auto n = static_cast<long long>(grid_.cells_along[k]);
+  if (box_.periodic[k]) {
+    // Fewer than 4 cells: the three around any cell are all of them, each visited once.
+    if (n <= 3) {
+      runs[0] = {0, n - 1};
+      return 1;
+    }
+    const auto ck = static_cast<long long>(std::clamp(c[k], 0.0, static_cast<double>(n - 1)));
+    if (ck == 0) {
+      runs[0] = {0, 1};
+      runs[1] = {n - 1, n - 1};
+      return 2;
+    }
+    if (ck == n - 1) {
+      runs[0] = {0, 0};
+      runs[1] = {n - 2, n - 1};
+      return 2;
+    }
+    runs[0] = {ck - 1, ck + 1};
+    return 1;
+  }
+  // Clamping to [-1, n] first keeps far-away queries representable; it only widens the scan.
+  const auto ck = static_cast<long long>(std::clamp(c[k], -1.0, static_cast<double>(n)));
+  runs[0] = {std::max(0LL, ck - 1), std::min(n - 1, ck + 1)};
+  return runs[0].first <= runs[0].last ? 1 : 0;
+}
+
+template <int D>
+void CellList<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& found) const {
+  found.clear();
+  if (sorted_index_.empty()) return;
+
+  // Along axis 0 neighbouring cells are contiguous in the sorted arrays, so each run of cells
+  // there is one scan; along the other axes the cells to visit are listed as offsets.
+  const auto c = cell_coordinate(q);
+  std::array<CellRun, 2> runs0;
+  const int n_runs0 = runs_to_visit(c, 0, runs0);
+  if (n_runs0 == 0) return;
+  std::array<std::array<std::size_t, 3>, D> offset;
+  std::array<int, D> n_offset{};
+  for (int k = 1; k < D; ++k) {
+    std::array<CellRun, 2> runs;
+    const int n_runs = runs_to_visit(c, k, runs);
+    if (n_runs == 0) return;
+    for (int r = 0; r < n_runs; ++r) {
+      for (long long m = runs[r].first; m <= runs[r].last; ++m) offset[k][n_offset[k]++] = m * stride_[k];
+    }
+  }
+
+  std::array<int, D> m{};
+  while (true) {
+    std::size_t base = 0;
+    for (int k = 1; k < D; ++k) base += offset[k][m[k]];
+    for (int r = 0; r < n_runs0; ++r) {
+      const Index end = cell_start_[base + runs0[r].last + 1];
+      for (Index s = cell_start_[base + runs0[r].first]; s < end; ++s) {
+        const double d2 = squared_distance(box_, q, sorted_position_[s]);
+        if (d2 <= radius2_ && sorted_index_[s] != exclude) found.push_back({sorted_index_[s], d2});
+      }
+    }
+    int k = 1;
+    for (; k < D; ++k) {
+      if (++m[k] < n_offset[k]) break;
+      m[k] = 0;
+    }
+    if (k >= D) break;
+  }
+  std::sort(found.begin(), found.end());
+}
+
+#define LPM_INSTANTIATE_CELL_LIST(D)                                                            \
+  template struct CellGrid<D>;                                                                  \
+  template class CellList<D>;                                                                   \
+  template double fine_cell_count<D>(std::span<const Vec<D>>, const Box<D>&, double);
+LPM_INSTANTIATE_CELL_LIST(1)
+LPM_INSTANTIATE_CELL_LIST(2)
+LPM_INSTANTIATE_CELL_LIST(3)
+#undef LPM_INSTANTIATE_CELL_LIST
+
+}  // namespace lpm

@@ -1,0 +1,47 @@
+#pragma once
+// Fixed-radius neighbour search behind one interface, in 1D, 2D and 3D.
+//
+// Contract (every method): the neighbours of a query q are the sources x_j with
+//   squared_distance(box, q, x_j) <= radius * radius
+// (so a source at exactly distance == radius is included), using the minimum image on
+// periodic axes; each list is sorted by ascending distance, ties by ascending source index.
+// Cell lists and the kd-tree return exactly the same lists. On periodic axes radius must be
+// below half the box length (std::invalid_argument otherwise). On open axes points may lie
+// outside [lo, hi].
+#include <span>
+#include <string_view>
+
+#include "geometry/Box.hpp"
+#include "geometry/Vec.hpp"
+#include "neighbors/NeighborList.hpp"
+
+namespace lpm {
+
+enum class SearchMethod { CellList, KdTree, Automatic };
+
+// "cell_list", "kd_tree", "automatic".
+const char* search_method_name(SearchMethod method);
+// Inverse of search_method_name; throws std::invalid_argument for any other name.
+SearchMethod search_method_from_name(std::string_view name);
+
+// Automatic rule: the kd-tree when a cell list with cells of size radius would need more than
+// max_cells_per_point (8) cells per source point, i.e. the points fill their bounding box
+// (periodic axes: the box) so unevenly that most cells would be empty; cell lists otherwise.
+// Never returns Automatic.
+template <int D>
+SearchMethod choose_search_method(std::span<const Vec<D>> points, const Box<D>& box, double radius);
+
+// Neighbours among `sources` of each point of `queries`. With queries_are_sources, query i is
+// source i (queries is the leading part of sources, e.g. the fluid particles before their
+// ghosts) and is excluded from its own list; std::invalid_argument if queries is longer.
+template <int D>
+NeighborList find_neighbors(std::span<const Vec<D>> sources, std::span<const Vec<D>> queries,
+                            const Box<D>& box, double radius, SearchMethod method,
+                            bool queries_are_sources);
+
+// All neighbours of each point among the points, self excluded.
+template <int D>
+NeighborList find_neighbors(std::span<const Vec<D>> points, const Box<D>& box, double radius,
+                            SearchMethod method = SearchMethod::Automatic);
+
+}  // namespace lpm

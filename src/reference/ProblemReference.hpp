@@ -1,0 +1,33 @@
+#pragma once
+// The exact or reference solution of a problem at time t, for error norms: exact for uniform
+// states, Riemann problems (valid until waves reach the box ends) and linear sound waves
+// (exact to O(amplitude^2)); a fine-grid MUSCL solution for the Gaussian pulse (1D, or radial
+// with the cylindrical/spherical source terms in 2D/3D when the box is not periodic).
+#include <functional>
+#include <optional>
+#include <string>
+
+#include "geometry/Vec.hpp"
+#include "io/config/ProblemConfig.hpp"
+#include "reference/ExactRiemann.hpp"
+
+namespace lpm {
+
+template <int D>
+struct ReferenceState {
+  double density, pressure;
+  Vec<D> velocity;
+};
+
+template <int D>
+struct ReferenceSolution {
+  std::string name;  // "exact_uniform", "exact_riemann", "linear_sound_wave", "grid_muscl_<cells>"
+  std::function<ReferenceState<D>(const Vec<D>&)> at;
+};
+
+// nullopt when the problem has no reference (several fluids, or spec.reference.kind == "none").
+// Throws ConfigError when a reference kind was requested that this problem does not have.
+template <int D>
+std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, double t);
+
+}  // namespace lpm

@@ -1,0 +1,103 @@
+#include "scene/Setup.hpp"
+
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+namespace lpm {
+namespace {
+
+template <int D>
+PrimitiveShape<D> make_primitive(const ShapeSpec& s) {
+  if (s.kind == "line" || s.kind == "box") return BoxShape<D>{to_vec<D>(s.lo), to_vec<D>(s.hi)};
+  if (s.kind == "disk" || s.kind == "sphere") return Ball<D>{to_vec<D>(s.center), s.radius};
+  if (s.kind == "annulus" || s.kind == "shell") return Shell<D>{to_vec<D>(s.center), s.inner_radius, s.radius};
+  throw std::invalid_argument("unknown primitive shape " + s.kind);
+}
+
+template <int D>
+void collect_parts(const ShapeSpec& s, std::vector<PrimitiveShape<D>>& out) {
+  if (s.kind == "union") {
+    for (const auto& p : s.parts) collect_parts<D>(p, out);
+  } else {
+    out.push_back(make_primitive<D>(s));
+  }
+}
+
+}  // namespace
+
+template <int D>
+Shape<D> make_shape(const ShapeSpec& s) {
+  if (s.kind != "union") return std::visit([](const auto& p) -> Shape<D> { return p; }, make_primitive<D>(s));
+  Union<D> u;
+  collect_parts<D>(s, u.parts);
+  return u;
+}
+
+template <int D>
+InitialState<D> initial_state(const InitialSpec& in, const Eos& eos, const Vec<D>& x) {
+  InitialState<D> st;
+  st.density = in.state.density;
+  st.pressure = in.state.pressure;
+  st.velocity = to_vec<D>(in.state.velocity);
+  if (in.kind == "gaussian_pulse") {
+    st.pressure += in.amplitude * std::exp(-in.width * (x - to_vec<D>(in.center)).squaredNorm());
+  } else if (in.kind == "riemann") {
+    if (x[in.axis] >= in.position) {
+      st.density = in.right.density;
+      st.pressure = in.right.pressure;
+      st.velocity = to_vec<D>(in.right.velocity);
+    }
+  } else if (in.kind == "sound_wave") {
+    // Right-going linear wave: drho = A rho sin(kx), du = c drho/rho, dP = c^2 drho.
+    const double c = sound_speed(eos, st.pressure, 1.0 / st.density);
+    const double s = in.amplitude * std::sin(2.0 * std::numbers::pi * x[in.axis] / in.wavelength);
+    st.velocity[in.axis] += c * s;
+    st.pressure += c * c * st.density * s;
+    st.density *= 1.0 + s;
+  }
+  return st;
+}
+
+template <int D>
+Scene<D> build_scene(const ProblemSpec& spec) {
+  Scene<D> scene;
+  scene.box.lo = to_vec<D>(spec.lo);
+  scene.box.hi = to_vec<D>(spec.hi);
+  for (int k = 0; k < D; ++k) {
+    scene.boundary[k] = spec.boundary[k];
+    scene.box.periodic[k] = spec.boundary[k][0] == BoundaryKind::Periodic;
+  }
+  scene.spacing = spec.particles.spacing;
+  for (std::size_t f = 0; f < spec.fluids.size(); ++f) {
+    const FluidSpec& fs = spec.fluids[f];
+    const LatticeKind lattice = lattice_kind_from_name(fs.lattice).value();
+    auto points = lattice_points<D>(lattice, fs.spacing, make_shape<D>(fs.geometry));
+    if (spec.particles.perturbation > 0) {
+      perturb<D>(points, fs.spacing,
+                 Perturbation{spec.particles.perturbation, static_cast<std::uint64_t>(spec.particles.seed + f)});
+    }
+    scene.materials.push_back(fs.eos);
+    const Eos eos = fs.eos;
+    const InitialSpec in = fs.initial;
+    fill_particles<D>(scene.particles, points, cell_volume(lattice, fs.spacing),
+                      [&](const Vec<D>& x) { return initial_state<D>(in, eos, x); }, static_cast<int>(f));
+  }
+  for (std::size_t i = 0; i < scene.particles.size(); ++i) {
+    const Eos& eos = scene.materials[scene.particles.material[i]];
+    if (!is_valid_state(eos, scene.particles.P[i], scene.particles.V[i]))
+      throw std::invalid_argument("initial condition gives an invalid state (P <= P_floor or V <= 0)");
+  }
+  return scene;
+}
+
+#define LPM_INSTANTIATE(D)                                                                   \
+  template Shape<D> make_shape<D>(const ShapeSpec&);                                         \
+  template InitialState<D> initial_state<D>(const InitialSpec&, const Eos&, const Vec<D>&); \
+  template Scene<D> build_scene<D>(const ProblemSpec&);
+LPM_INSTANTIATE(1)
+LPM_INSTANTIATE(2)
+LPM_INSTANTIATE(3)
+#undef LPM_INSTANTIATE
+
+}  // namespace lpm

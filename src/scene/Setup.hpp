@@ -1,0 +1,41 @@
+#pragma once
+// Builds the initial particle set of a problem: each fluid object's lattice clipped to its
+// geometry, filled from its initial condition, with its EOS as a material.
+#include <array>
+#include <vector>
+
+#include "eos/Eos.hpp"
+#include "geometry/Box.hpp"
+#include "io/config/ProblemConfig.hpp"
+#include "particles/Particles.hpp"
+#include "scene/Lattice.hpp"
+
+namespace lpm {
+
+template <int D>
+struct Scene {
+  Particles<D> particles;
+  Box<D> box;
+  std::array<std::array<BoundaryKind, 2>, D> boundary{};
+  std::vector<Eos> materials;  // indexed by Particles::material
+  double spacing = 0.0;
+};
+
+template <int D>
+Vec<D> to_vec(const std::vector<double>& v) {
+  Vec<D> x;
+  for (int k = 0; k < D; ++k) x[k] = v.at(k);
+  return x;
+}
+
+template <int D>
+Shape<D> make_shape(const ShapeSpec& s);
+
+// The initial state of a fluid object at x (density, pressure, velocity).
+template <int D>
+InitialState<D> initial_state(const InitialSpec& in, const Eos& eos, const Vec<D>& x);
+
+template <int D>
+Scene<D> build_scene(const ProblemSpec& spec);
+
+}  // namespace lpm

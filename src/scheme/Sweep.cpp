@@ -1,0 +1,105 @@
+#include "scheme/Sweep.hpp"
+
+#include <stdexcept>
+#include <string>
+
+
+namespace lpm {
+
+SchemeMethod scheme_method_from_name(std::string_view name) {
+  if (name == "upwind") return SchemeMethod::Upwind;
+  if (name == "beam_warming_frozen") return SchemeMethod::BeamWarmingFrozen;
+  if (name == "beam_warming") return SchemeMethod::BeamWarming;
+  throw std::invalid_argument("scheme method \"" + std::string(name) + "\" is not implemented");
+}
+
+const char* scheme_method_name(SchemeMethod m) {
+  switch (m) {
+    case SchemeMethod::Upwind: return "upwind";
+    case SchemeMethod::BeamWarmingFrozen: return "beam_warming_frozen";
+    case SchemeMethod::BeamWarming: return "beam_warming";
+  }
+  return "?";
+}
+
+namespace {
+
+template <int D>
+OneSidedDerivatives derivatives(const WlsOperators<D>& left, const WlsOperators<D>& right, int axis, std::size_t i,
+                                std::span<const double> f, bool second) {
+  OneSidedDerivatives d;
+  d.left = apply(left, first_derivative(axis), i, f);
+  d.right = apply(right, first_derivative(axis), i, f);
+  if (second) {
+    d.left2 = apply(left, second_derivative(axis, axis), i, f);
+    d.right2 = apply(right, second_derivative(axis, axis), i, f);
+  }
+  return d;
+}
+
+}  // namespace
+
+template <int D>
+SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const AxisOperators<D>& ops, int axis,
+                    double dt, SchemeMethod method, SweepScratch& scratch) {
+  const std::size_t n = p.size();
+  scratch.uk.resize(n);
+  for (std::size_t i = 0; i < n; ++i) scratch.uk[i] = p.u[i][axis];
+  const std::span<const double> uk(scratch.uk), P(p.P), V(p.V);
+  const SecondOrderTerms terms = method == SchemeMethod::Upwind          ? SecondOrderTerms::None
+                                 : method == SchemeMethod::BeamWarmingFrozen ? SecondOrderTerms::Frozen
+                                                                             : SecondOrderTerms::Full;
+  // Rates are computed from the sweep's initial state for all particles before any update,
+  // so new values are written to separate arrays.
+  auto& newV = scratch.V;
+  auto& newu = scratch.u;
+  auto& newP = scratch.P;
+  newV.resize(n);
+  newu.resize(n);
+  newP.resize(n);
+  SweepCounters counters;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eos& eos = materials[p.material[i]];
+    const SweepState s{p.V[i], uk[i], p.P[i]};
+    const SweepMaterial mat{bulk_modulus_K(eos, s.P, s.V), gamma_of(eos)};
+    auto advance = [&](const SweepState& r) { return SweepState{s.V + dt * r.V, s.u + dt * r.u, s.P + dt * r.P}; };
+    SweepState next;
+    bool ok = false;
+    if (terms != SecondOrderTerms::None) {
+      const auto du = derivatives(*ops.left2, *ops.right2, axis, i, uk, true);
+      const auto dP = derivatives(*ops.left2, *ops.right2, axis, i, P, true);
+      const auto dV = derivatives(*ops.left2, *ops.right2, axis, i, V, false);
+      next = advance(upwind_rate(s, mat, du, dP, dV, dt, terms));
+      ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
+      if (!ok) ++counters.lowered_to_first_order;
+    }
+    if (!ok) {
+      const auto du = derivatives(*ops.left1, *ops.right1, axis, i, uk, false);
+      const auto dP = derivatives(*ops.left1, *ops.right1, axis, i, P, false);
+      next = advance(upwind_rate(s, mat, du, dP, {}, dt, SecondOrderTerms::None));
+      ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
+      if (!ok) {
+        ++counters.kept_old_state;
+        next = s;
+      }
+    }
+    newV[i] = next.V;
+    newu[i] = next.u;
+    newP[i] = next.P;
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    p.V[i] = newV[i];
+    p.u[i][axis] = newu[i];
+    p.P[i] = newP[i];
+  }
+  return counters;
+}
+
+template SweepCounters sweep<1>(Particles<1>&, const std::vector<Eos>&, const AxisOperators<1>&, int, double,
+                                SchemeMethod, SweepScratch&);
+template SweepCounters sweep<2>(Particles<2>&, const std::vector<Eos>&, const AxisOperators<2>&, int, double,
+                                SchemeMethod, SweepScratch&);
+template SweepCounters sweep<3>(Particles<3>&, const std::vector<Eos>&, const AxisOperators<3>&, int, double,
+                                SchemeMethod, SweepScratch&);
+
+}  // namespace lpm

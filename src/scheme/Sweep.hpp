@@ -1,0 +1,46 @@
+#pragma once
+// One directional sweep of the LP scheme over all particles: derivatives of u_k, P and V from
+// the one-sided operators (built once per step by the caller), then the pointwise upwind or
+// Beam-Warming update of Upwind.hpp. Invalid results are recomputed at first order, then the
+// old state is kept; both are counted (METHOD.md section 2).
+#include <cstdint>
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "eos/Eos.hpp"
+#include "particles/Particles.hpp"
+#include "scheme/Upwind.hpp"
+#include "wls/Operators.hpp"
+
+namespace lpm {
+
+enum class SchemeMethod { Upwind, BeamWarmingFrozen, BeamWarming };
+SchemeMethod scheme_method_from_name(std::string_view name);  // names of scheme_method_names()
+const char* scheme_method_name(SchemeMethod);
+inline int spatial_order(SchemeMethod m) { return m == SchemeMethod::Upwind ? 1 : 2; }
+
+// The one-sided operators along one axis. `left2/right2` are only set for second-order methods.
+template <int D>
+struct AxisOperators {
+  const WlsOperators<D>* left1 = nullptr;
+  const WlsOperators<D>* right1 = nullptr;
+  const WlsOperators<D>* left2 = nullptr;
+  const WlsOperators<D>* right2 = nullptr;
+};
+
+struct SweepCounters {
+  std::int64_t lowered_to_first_order = 0;  // invalid second-order result, redone at first order
+  std::int64_t kept_old_state = 0;          // first order invalid too: state left unchanged
+};
+
+// Scratch arrays reused between sweeps, so sweeps do not allocate.
+struct SweepScratch {
+  std::vector<double> uk, V, u, P;
+};
+
+template <int D>
+SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const AxisOperators<D>& ops, int axis,
+                    double dt, SchemeMethod method, SweepScratch& scratch);
+
+}  // namespace lpm

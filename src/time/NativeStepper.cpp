@@ -1,0 +1,94 @@
+#include "time/NativeStepper.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace lpm {
+
+template <int D>
+NativeStepper<D>::NativeStepper(const Box<D>& box, std::vector<Eos> materials, const NativeOptions& options)
+    : box_(box), materials_(std::move(materials)), options_(options) {}
+
+template <int D>
+void NativeStepper<D>::prepare(const Particles<D>& p) {
+  // The search radius follows the largest local spacing (m V)^(1/D), so that rarefied regions
+  // still find their one-sided neighbours.
+  double h_max = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) h_max = std::max(h_max, std::pow(p.m[i] * p.V[i], 1.0 / D));
+  double radius = options_.support * h_max;
+  for (int k = 0; k < D; ++k)
+    if (box_.periodic[k]) radius = std::min(radius, 0.499 * (box_.hi[k] - box_.lo[k]));
+  const std::span<const Vec<D>> x(p.x);
+  const NeighborList nl = find_neighbors<D>(x, box_, radius, options_.search);
+
+  l_min_ = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const auto nb = nl.of(i);
+    if (!nb.empty()) l_min_ = std::min(l_min_, box_.displacement(p.x[i], p.x[nb[0]]).norm());
+  }
+
+  const int order = spatial_order(options_.method);
+  counters_.order_used = {};
+  for (int axis = 0; axis < D; ++axis) {
+    for (int side = 0; side < 2; ++side) {
+      WlsOptions o;
+      o.weight = options_.weight;
+      o.stencil = Stencil{StencilKind::one_sided, axis, side == 0 ? -1 : +1};
+      o.order = 1;
+      o.second_derivatives = false;
+      first_[axis][side] = lpm::build_operators<D>(x, nl, box_, o);
+      ++counters_.operator_builds;
+      if (order >= 2) {
+        o.order = 2;
+        o.second_derivatives = true;
+        second_[axis][side] = lpm::build_operators<D>(x, nl, box_, o);
+        ++counters_.operator_builds;
+      }
+      const auto hist = count_orders<D>(order >= 2 ? second_[axis][side] : first_[axis][side]);
+      for (int q = 0; q < 5; ++q) counters_.order_used[q] += static_cast<std::int64_t>(hist[q]);
+    }
+  }
+}
+
+template <int D>
+double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
+  double s_max = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double c = sound_speed(materials_[p.material[i]], p.P[i], p.V[i]);
+    s_max = std::max({s_max, c, p.u[i].cwiseAbs().maxCoeff()});
+  }
+  return cfl * l_min_ / s_max;
+}
+
+template <int D>
+void NativeStepper<D>::step(Particles<D>& p, double dt) {
+  u_old_ = p.u;
+  // Strang sequence of (axis, fraction of dt); reversed on odd steps when alternating.
+  std::vector<std::pair<int, double>> seq;
+  for (int k = 0; k < D - 1; ++k) seq.emplace_back(k, 0.5);
+  seq.emplace_back(D - 1, 1.0);
+  for (int k = D - 2; k >= 0; --k) seq.emplace_back(k, 0.5);
+  if (options_.alternate_sweeps && (counters_.steps % 2 == 1)) {
+    for (auto& [axis, frac] : seq) axis = D - 1 - axis;
+  }
+  for (const auto& [axis, frac] : seq) {
+    AxisOperators<D> ops{&first_[axis][0], &first_[axis][1], nullptr, nullptr};
+    if (spatial_order(options_.method) >= 2) {
+      ops.left2 = &second_[axis][0];
+      ops.right2 = &second_[axis][1];
+    }
+    const SweepCounters c = sweep<D>(p, materials_, ops, axis, frac * dt, options_.method, scratch_);
+    counters_.lowered_to_first_order += c.lowered_to_first_order;
+    counters_.kept_old_state += c.kept_old_state;
+    ++counters_.sweeps;
+  }
+  for (std::size_t i = 0; i < p.size(); ++i) p.x[i] = box_.wrap(p.x[i] + 0.5 * dt * (u_old_[i] + p.u[i]));
+  ++counters_.steps;
+}
+
+template class NativeStepper<1>;
+template class NativeStepper<2>;
+template class NativeStepper<3>;
+
+}  // namespace lpm

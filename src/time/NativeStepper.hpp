@@ -1,0 +1,62 @@
+#pragma once
+// The native LP stepper: per step, neighbour lists and one-sided WLS operators are built once
+// at the old positions and reused by every sweep; states advance by Strang-split directional
+// sweeps (2D X(dt/2) Y(dt) X(dt/2), 3D X(dt/2) Y(dt/2) Z(dt) Y(dt/2) X(dt/2), order reversed on
+// alternate steps when asked); positions move by the trapezoid rule x += dt (u^n + u^{n+1})/2.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "eos/Eos.hpp"
+#include "geometry/Box.hpp"
+#include "neighbors/NeighborSearch.hpp"
+#include "particles/Particles.hpp"
+#include "scheme/Sweep.hpp"
+#include "wls/Operators.hpp"
+
+namespace lpm {
+
+struct NativeOptions {
+  SchemeMethod method = SchemeMethod::BeamWarming;
+  SearchMethod search = SearchMethod::Automatic;
+  WeightKind weight = WeightKind::uniform;
+  double support = 3.1;  // neighbour radius in units of the largest local spacing
+  bool alternate_sweeps = true;
+};
+
+struct StepCounters {
+  std::int64_t steps = 0;
+  std::int64_t sweeps = 0;
+  std::int64_t lowered_to_first_order = 0;
+  std::int64_t kept_old_state = 0;
+  std::int64_t operator_builds = 0;
+  std::array<std::int64_t, 5> order_used{};  // histogram of WLS orders actually used (0..4)
+};
+
+template <int D>
+class NativeStepper {
+ public:
+  NativeStepper(const Box<D>& box, std::vector<Eos> materials, const NativeOptions& options);
+
+  // Builds neighbour lists and operators at the current positions; call before each step.
+  void prepare(const Particles<D>& p);
+  // dt = cfl * l_min / max(c, |u|), l_min the smallest interparticle distance (from prepare()).
+  double stable_dt(const Particles<D>& p, double cfl) const;
+  // Advances by dt with the operators of the last prepare().
+  void step(Particles<D>& p, double dt);
+
+  const StepCounters& counters() const { return counters_; }
+
+ private:
+  Box<D> box_;
+  std::vector<Eos> materials_;
+  NativeOptions options_;
+  StepCounters counters_;
+  std::array<std::array<WlsOperators<D>, 2>, D> first_{};   // [axis][side: 0 left, 1 right]
+  std::array<std::array<WlsOperators<D>, 2>, D> second_{};
+  SweepScratch scratch_;
+  std::vector<Vec<D>> u_old_;
+  double l_min_ = 0.0;
+};
+
+}  // namespace lpm

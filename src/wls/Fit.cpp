@@ -1,0 +1,256 @@
+#include "wls/Fit.hpp"
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <stdexcept>
+
+#include "wls/FitCore.hpp"
+
+namespace lpm {
+
+namespace {
+
+// Monomials of degree 0..4, ordered by degree; within degree 1 and 2 the order is x, y, z and
+// xx, xy, xz, yy, yz, zz, so the first derivative rows come straight out of the fit.
+template <int D>
+struct MonomialTable {
+  static constexpr int kMax = monomial_count(D, 4) + 1;
+  std::array<std::array<int, D>, kMax> exponent{};
+  std::array<int, kMax> degree{};
+  std::array<double, kMax> factorial{};  // prod_k alpha_k!
+  std::array<int, 6> end_of_degree{};     // monomials of degree <= p are [0, end_of_degree[p])
+
+  MonomialTable() {
+    int n = 0;
+    std::array<int, 4> axes{};
+    // Multisets of axes a_1 <= ... <= a_deg enumerate each monomial once, in the order above.
+    auto emit = [&](auto&& self, int deg, int pos, int lo) -> void {
+      if (pos == deg) {
+        std::array<int, D> e{};
+        for (int k = 0; k < deg; ++k) ++e[axes[k]];
+        exponent[n] = e;
+        degree[n] = deg;
+        double f = 1.0;
+        for (int a = 0; a < D; ++a)
+          for (int m = 2; m <= e[a]; ++m) f *= m;
+        factorial[n] = f;
+        ++n;
+        return;
+      }
+      for (int a = lo; a < D; ++a) {
+        axes[pos] = a;
+        self(self, deg, pos + 1, a);
+      }
+    };
+    for (int deg = 0; deg <= 4; ++deg) {
+      emit(emit, deg, 0, 0);
+      end_of_degree[deg] = n;
+    }
+  }
+};
+
+template <int D>
+const MonomialTable<D>& monomials() {
+  static const MonomialTable<D> table;
+  return table;
+}
+
+double kernel(WeightKind kind, double param, double q) {
+  switch (kind) {
+    case WeightKind::uniform: return 1.0;
+    case WeightKind::inverse_distance: return std::pow(q, -param);
+    case WeightKind::gaussian: return std::exp(-(q / param) * (q / param));
+    case WeightKind::wendland: {
+      const double t = q / param;
+      const double s = 1.0 - t;
+      return s * s * s * s * (4.0 * t + 1.0);
+    }
+  }
+  return 1.0;
+}
+
+// Fills the weighted, scaled, column-equilibrated matrix for monomials [m_begin, m_end) and
+// factorises it. Returns h (the stencil radius) or 0 when all offsets vanish.
+template <int D>
+double factorise(FitScratch<D>& s, std::span<const Vec<D>> offsets, int m_begin, int m_end, const WlsOptions& options) {
+  const auto& mono = monomials<D>();
+  const int n = static_cast<int>(offsets.size());
+  const int m = m_end - m_begin;
+  double h = 0.0;
+  for (const auto& d : offsets) h = std::max(h, d.norm());
+  if (!(h > 0.0)) return 0.0;
+  const double param = effective_weight_param(options);
+  s.B.resize(n, m);
+  s.sqrt_w.resize(n);
+  for (int j = 0; j < n; ++j) {
+    const Vec<D> q = offsets[j] / h;
+    s.sqrt_w(j) = std::sqrt(kernel(options.weight, param, q.norm()));
+    std::array<std::array<double, 5>, D> power;
+    for (int a = 0; a < D; ++a) {
+      power[a][0] = 1.0;
+      for (int e = 1; e <= 4; ++e) power[a][e] = power[a][e - 1] * q[a];
+    }
+    for (int k = 0; k < m; ++k) {
+      double phi = s.sqrt_w(j);
+      for (int a = 0; a < D; ++a) phi *= power[a][mono.exponent[m_begin + k][a]];
+      s.B(j, k) = phi;
+    }
+  }
+  s.col_scale.resize(m);
+  for (int k = 0; k < m; ++k) {
+    const double c = s.B.col(k).norm();
+    s.col_scale(k) = c > 0.0 ? c : 1.0;
+    s.B.col(k) /= s.col_scale(k);
+  }
+  s.qr.setThreshold(options.rank_tolerance);
+  s.qr.compute(s.B);
+  return h;
+}
+
+// Writes row c of the solution operator for local column k, given y = Q [v; 0] assembled by the
+// caller: coefficient a_k = sum_j y_j sqrt(w_j) (f_j - f_i) / col_scale_k, derivative
+// = alpha! a_k / h^|alpha|.
+template <int D>
+void write_row(FitScratch<D>& s, int n, int k, double factor, double* row) {
+  s.y.applyOnTheLeft(s.qr.householderQ());
+  const double scale = factor / s.col_scale(k);
+  for (int j = 0; j < n; ++j) row[j] = s.y(j) * s.sqrt_w(j) * scale;
+}
+
+template <int D>
+int column_position(const FitScratch<D>& s, int k) {
+  const auto& idx = s.qr.colsPermutation().indices();
+  for (int p = 0; p < idx.size(); ++p)
+    if (idx(p) == k) return p;
+  return -1;
+}
+
+}  // namespace
+
+template <int D>
+bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
+                  const WlsOptions& options, int n_fit_rows, double* rows) {
+  const auto& mono = monomials<D>();
+  const int m_begin = first_degree == 0 ? 0 : mono.end_of_degree[0];
+  const int m_end = mono.end_of_degree[order];
+  const int m = m_end - m_begin;
+  const int n = static_cast<int>(offsets.size());
+  if (n < m) return false;
+  const double h = factorise(s, offsets, m_begin, m_end, options);
+  if (h == 0.0 || s.qr.rank() < m) return false;
+  // pinv(B)^T e_k = Q [R^-T P^T e_k; 0] (B P = Q R, full rank).
+  const auto R = s.qr.matrixQR().topLeftCorner(m, m).template triangularView<Eigen::Upper>();
+  for (int k = 0; k < std::min(n_fit_rows, m); ++k) {
+    s.y.setZero(n);
+    s.y(column_position(s, k)) = 1.0;
+    R.transpose().solveInPlace(s.y.head(m));
+    const int g = m_begin + k;
+    write_row(s, n, k, mono.factorial[g] / std::pow(h, mono.degree[g]), rows + static_cast<std::size_t>(k) * n);
+  }
+  return true;
+}
+
+template <int D>
+void fit_linear_min_norm(FitScratch<D>& s, std::span<const Vec<D>> offsets, const WlsOptions& options, double* rows) {
+  const auto& mono = monomials<D>();
+  const int n = static_cast<int>(offsets.size());
+  const double h = factorise(s, offsets, mono.end_of_degree[0], mono.end_of_degree[1], options);
+  if (h == 0.0) {
+    std::fill(rows, rows + static_cast<std::size_t>(D) * n, 0.0);
+    return;
+  }
+  // pinv(B) = P pinv(R) Q^T with R padded to D x D; the SVD of that tiny R gives pinv(R).
+  const int top = std::min(n, D);
+  Eigen::Matrix<double, D, D> R = Eigen::Matrix<double, D, D>::Zero();
+  R.topRows(top) = s.qr.matrixQR().topRows(top).template triangularView<Eigen::Upper>();
+  Eigen::Matrix<double, D, D> pinv_R;
+  if constexpr (D == 1) {
+    // A nonzero offset makes the 1D linear fit full-rank; only h = 0 (handled above) is singular.
+    pinv_R(0, 0) = 1.0 / R(0, 0);
+  } else {
+    Eigen::JacobiSVD<Eigen::Matrix<double, D, D>> svd(R, Eigen::ComputeFullU | Eigen::ComputeFullV);
+    const auto& sv = svd.singularValues();
+    Eigen::Matrix<double, D, 1> inv = Eigen::Matrix<double, D, 1>::Zero();
+    for (int a = 0; a < D; ++a)
+      if (sv(a) > options.rank_tolerance * sv(0)) inv(a) = 1.0 / sv(a);
+    pinv_R = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
+  }
+  for (int k = 0; k < D; ++k) {
+    s.y.setZero(n);
+    const int sigma = column_position(s, k);
+    for (int a = 0; a < top; ++a) s.y(a) = pinv_R(sigma, a);
+    write_row(s, n, k, 1.0 / h, rows + static_cast<std::size_t>(k) * n);
+  }
+}
+
+template <int D>
+WlsWorkspace<D>::WlsWorkspace() : impl_(std::make_unique<Impl>()) {}
+template <int D>
+WlsWorkspace<D>::~WlsWorkspace() = default;
+template <int D>
+WlsWorkspace<D>::WlsWorkspace(WlsWorkspace&&) noexcept = default;
+template <int D>
+WlsWorkspace<D>& WlsWorkspace<D>::operator=(WlsWorkspace&&) noexcept = default;
+
+template <int D>
+int fit_derivatives(std::span<const Vec<D>> offsets, const WlsOptions& options, WlsWorkspace<D>& workspace,
+                    std::span<double> rows) {
+  validate(options, D);
+  const int n = static_cast<int>(offsets.size());
+  const int n_rows = derivative_row_count(D, options.second_derivatives);
+  if (n > max_stencil_size<D>()) throw std::invalid_argument("fit_derivatives: too many stencil points");
+  if (rows.size() < static_cast<std::size_t>(n_rows) * n) throw std::invalid_argument("fit_derivatives: rows too short");
+  std::fill(rows.begin(), rows.begin() + static_cast<std::size_t>(n_rows) * n, 0.0);
+  auto& s = workspace.impl().fit;
+  for (int p = options.order; p >= 1; --p)
+    if (fit_at_order(s, offsets, p, 1, options, n_rows, rows.data())) return p;
+  if (n > 0) fit_linear_min_norm(s, offsets, options, rows.data());
+  return 0;
+}
+
+template <int D>
+int fit_value(std::span<const Vec<D>> offsets, const WlsOptions& options, WlsWorkspace<D>& workspace,
+              std::span<double> weights) {
+  validate(options, D);
+  const int n = static_cast<int>(offsets.size());
+  if (n > max_stencil_size<D>()) throw std::invalid_argument("fit_value: too many stencil points");
+  if (weights.size() < static_cast<std::size_t>(n)) throw std::invalid_argument("fit_value: weights too short");
+  if (n == 0) return -1;
+  auto& s = workspace.impl().fit;
+  for (int p = options.order; p >= 1; --p)
+    if (fit_at_order(s, offsets, p, 0, options, 1, weights.data())) return p;
+  // Weighted mean; coincident points (all offsets zero) share equally.
+  double h = 0.0;
+  for (const auto& d : offsets) h = std::max(h, d.norm());
+  const double param = effective_weight_param(options);
+  double total = 0.0;
+  for (int j = 0; j < n; ++j) {
+    weights[j] = h > 0.0 ? kernel(options.weight, param, offsets[j].norm() / h) : 1.0;
+    if (!std::isfinite(weights[j])) weights[j] = 0.0;
+    total += weights[j];
+  }
+  if (!(total > 0.0)) {
+    std::fill(weights.begin(), weights.begin() + n, 1.0);
+    total = n;
+  }
+  for (int j = 0; j < n; ++j) weights[j] /= total;
+  return 0;
+}
+
+#define LPM_WLS_FIT_INSTANTIATE(D)                                                                            \
+  template class WlsWorkspace<D>;                                                                            \
+  template bool fit_at_order<D>(FitScratch<D>&, std::span<const Vec<D>>, int, int, const WlsOptions&, int,   \
+                                double*);                                                                    \
+  template void fit_linear_min_norm<D>(FitScratch<D>&, std::span<const Vec<D>>, const WlsOptions&, double*); \
+  template int fit_derivatives<D>(std::span<const Vec<D>>, const WlsOptions&, WlsWorkspace<D>&,              \
+                                  std::span<double>);                                                        \
+  template int fit_value<D>(std::span<const Vec<D>>, const WlsOptions&, WlsWorkspace<D>&, std::span<double>);
+
+LPM_WLS_FIT_INSTANTIATE(1)
+LPM_WLS_FIT_INSTANTIATE(2)
+LPM_WLS_FIT_INSTANTIATE(3)
+
+}  // namespace lpm

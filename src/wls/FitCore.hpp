@@ -1,0 +1,55 @@
+#pragma once
+// Internal to lpm_wls: the workspace layout and the fit kernels shared by the single-point fit
+// and the operator builder.
+#include <Eigen/QR>
+#include <span>
+#include <vector>
+
+#include "wls/Fit.hpp"
+
+namespace lpm {
+
+template <int D>
+struct FitScratch {
+  static constexpr int kMaxPoints = max_stencil_size<D>();
+  static constexpr int kMaxMonomials = monomial_count(D, 4) + 1;
+  // Dynamic size with compile-time maxima: storage is inline, resizing never allocates.
+  using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxPoints, kMaxMonomials>;
+  using PointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxPoints, 1>;
+  using MonomialVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxMonomials, 1>;
+
+  Matrix B;
+  PointVector sqrt_w, y;
+  MonomialVector col_scale;
+  Eigen::ColPivHouseholderQR<Matrix> qr{kMaxPoints, kMaxMonomials};
+};
+
+template <int D>
+struct Candidate {
+  Index j;
+  double r;
+  Vec<D> d;
+};
+
+template <int D>
+struct WlsWorkspace<D>::Impl {
+  FitScratch<D> fit;
+  // Stencil selection; reserved once, grown only if a neighbour list is longer than any before.
+  std::vector<Candidate<D>> candidates;
+  std::vector<int> eligible, eligible_rank, rank_start, by_round, chosen;
+  std::vector<Vec<D>> offsets;
+  std::vector<double> rows;
+};
+
+// Full-rank fit of monomials of degree first_degree..order (first_degree 0 or 1); writes the
+// first min(n_fit_rows, M) solution rows (n = offsets.size() entries each). False when there
+// are fewer points than monomials or the QR finds the matrix rank-deficient.
+template <int D>
+bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
+                  const WlsOptions& options, int n_fit_rows, double* rows);
+
+// Minimum-norm linear fit (D rows), for point sets that cannot support any full-rank fit.
+template <int D>
+void fit_linear_min_norm(FitScratch<D>& s, std::span<const Vec<D>> offsets, const WlsOptions& options, double* rows);
+
+}  // namespace lpm

@@ -1,0 +1,247 @@
+#include "wls/Operators.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+#include "wls/FitCore.hpp"
+
+namespace lpm {
+
+namespace {
+
+// Relative tolerances on unit-free quantities: sign and cone tests (so lattice points exactly on
+// an axis or on the cone boundary are classified consistently), coincident points, and ties.
+constexpr double kSignTolerance = 1e-10;
+constexpr double kCoincident = 1e-10;
+constexpr double kTie = 1e-9;
+
+template <int D>
+void gather(WlsWorkspace<D>& ws, std::span<const Vec<D>> x, const NeighborList& nl, const Box<D>& box,
+            std::size_t i, std::size_t& coincident) {
+  auto& c = ws.impl().candidates;
+  c.clear();
+  double r_far = 0.0;
+  for (const Index j : nl.of(i)) {
+    if (j < 0 || static_cast<std::size_t>(j) >= x.size())
+      throw std::invalid_argument("build_operators: neighbour index " + std::to_string(j) + " out of range");
+    const Vec<D> d = box.displacement(x[i], x[j]);
+    const double r = d.norm();
+    r_far = std::max(r_far, r);
+    c.push_back({j, r, d});
+  }
+  const auto kept = std::remove_if(c.begin(), c.end(), [&](const Candidate<D>& a) { return a.r <= kCoincident * r_far; });
+  coincident += static_cast<std::size_t>(c.end() - kept);
+  c.erase(kept, c.end());
+  // The list is sorted already by contract; insertion sort costs one pass then and keeps ties stable.
+  for (std::size_t a = 1; a < c.size(); ++a)
+    for (std::size_t b = a; b > 0 && c[b].r < c[b - 1].r; --b) std::swap(c[b], c[b - 1]);
+}
+
+struct Rule {
+  bool central = true;
+  int axis = 0;
+  int side = 1;
+  double cos_cone = 0.0;
+};
+
+template <int D>
+bool eligible(const Rule& rule, const Vec<D>& d, double r) {
+  if (rule.central) return true;
+  const double along = rule.side * d[rule.axis];
+  return along > kSignTolerance * r && along >= (rule.cos_cone - kSignTolerance) * r;
+}
+
+// Sign pattern (-, 0, +) of the offsets across the axis (all components for central).
+template <int D>
+int group_of(const Rule& rule, const Vec<D>& d, double r) {
+  int g = 0;
+  for (int a = 0; a < D; ++a) {
+    if (!rule.central && a == rule.axis) continue;
+    const int s = d[a] > kSignTolerance * r ? 2 : d[a] < -kSignTolerance * r ? 0 : 1;
+    g = 3 * g + s;
+  }
+  return g;
+}
+
+// Appends up to target (plus ties) eligible candidates to chosen, groups taking turns by distance.
+template <int D>
+void select_balanced(WlsWorkspace<D>& ws, const Rule& rule, int target) {
+  auto& w = ws.impl();
+  const auto& c = w.candidates;
+  std::array<int, 27> group_size{};
+  w.eligible.clear();
+  w.eligible_rank.clear();
+  int rounds = 0;
+  for (int k = 0; k < static_cast<int>(c.size()); ++k) {
+    if (!eligible(rule, c[k].d, c[k].r)) continue;
+    const int rank = group_size[group_of(rule, c[k].d, c[k].r)]++;
+    w.eligible.push_back(k);
+    w.eligible_rank.push_back(rank);
+    rounds = std::max(rounds, rank + 1);
+  }
+  // Counting sort by round keeps distance order within a round.
+  w.rank_start.assign(rounds + 1, 0);
+  for (const int rank : w.eligible_rank) ++w.rank_start[rank + 1];
+  for (int q = 0; q < rounds; ++q) w.rank_start[q + 1] += w.rank_start[q];
+  w.by_round.resize(w.eligible.size());
+  for (std::size_t e = 0; e < w.eligible.size(); ++e) w.by_round[w.rank_start[w.eligible_rank[e]]++] = static_cast<int>(e);
+
+  const int capacity = max_stencil_size<D>() - static_cast<int>(w.chosen.size());
+  const int available = static_cast<int>(w.by_round.size());
+  int taken = std::min({target, available, capacity});
+  if (taken > 0) {
+    const int last = w.by_round[taken - 1];
+    while (taken < std::min(available, capacity)) {
+      const int next = w.by_round[taken];
+      if (w.eligible_rank[next] != w.eligible_rank[last] ||
+          c[w.eligible[next]].r > c[w.eligible[last]].r * (1.0 + kTie))
+        break;
+      ++taken;
+    }
+  }
+  for (int t = 0; t < taken; ++t) w.chosen.push_back(w.eligible[w.by_round[t]]);
+}
+
+struct Attempt {
+  double cos_cone;
+  int scale;
+};
+
+// Growth sequence: the cone, the half-space, then the half-space with twice the points.
+int attempts(const WlsOptions& o, std::array<Attempt, 3>& out) {
+  if (o.stencil.kind == StencilKind::central) {
+    out[0] = {0.0, 1};
+    out[1] = {0.0, 2};
+    return 2;
+  }
+  const double cos_cone = std::cos(o.cone_half_angle_deg * std::numbers::pi / 180.0);
+  int n = 0;
+  if (o.cone_half_angle_deg < 90.0) out[n++] = {cos_cone, 1};
+  out[n++] = {0.0, 1};
+  out[n++] = {0.0, 2};
+  return n;
+}
+
+template <int D>
+void select(WlsWorkspace<D>& ws, const WlsOptions& o, int order, const Attempt& attempt) {
+  auto& w = ws.impl();
+  w.chosen.clear();
+  const Stencil& s = o.stencil;
+  const int target = stencil_target(D, order, s.kind) * attempt.scale;
+  if (s.kind == StencilKind::central) {
+    select_balanced(ws, Rule{true, 0, 1, 0.0}, target);
+    return;
+  }
+  const int across = s.kind == StencilKind::upwind_biased ? upwind_biased_across(D, order) * attempt.scale : 0;
+  select_balanced(ws, Rule{false, s.axis, s.side, attempt.cos_cone}, target - across);
+  if (across > 0) select_balanced(ws, Rule{false, s.axis, -s.side, attempt.cos_cone}, across);
+}
+
+// Fits query i (candidates gathered) into w.rows / w.chosen; returns the order reached.
+template <int D>
+int fit_query(WlsWorkspace<D>& ws, const WlsOptions& o, int n_rows) {
+  auto& w = ws.impl();
+  std::array<Attempt, 3> tries;
+  const int n_tries = attempts(o, tries);
+  auto load = [&](int order, const Attempt& a) {
+    select(ws, o, order, a);
+    w.offsets.clear();
+    for (const int k : w.chosen) w.offsets.push_back(w.candidates[k].d);
+    w.rows.assign(static_cast<std::size_t>(n_rows) * w.chosen.size(), 0.0);
+  };
+  for (int p = o.order; p >= 1; --p) {
+    for (int t = 0; t < n_tries; ++t) {
+      load(p, tries[t]);
+      if (static_cast<int>(w.chosen.size()) < stencil_minimum(D, p)) continue;
+      if (fit_at_order(w.fit, std::span<const Vec<D>>(w.offsets), p, 1, o, n_rows, w.rows.data())) return p;
+    }
+  }
+  load(1, tries[n_tries - 1]);
+  if (!w.chosen.empty()) fit_linear_min_norm(w.fit, std::span<const Vec<D>>(w.offsets), o, w.rows.data());
+  return 0;
+}
+
+}  // namespace
+
+template <int D>
+WlsOperators<D> build_operators(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
+                                const WlsOptions& options, std::size_t first, std::size_t last) {
+  validate(options, D);
+  if (first > last || last > neighbors.size() || last > positions.size())
+    throw std::invalid_argument("build_operators: query range outside the neighbour list or positions");
+  WlsOperators<D> ops;
+  ops.stencil = options.stencil;
+  ops.order = options.order;
+  ops.n_rows = derivative_row_count(D, options.second_derivatives);
+  const std::size_t n_queries = last - first;
+  const std::size_t expected = n_queries * stencil_target(D, options.order, options.stencil.kind);
+  ops.offsets.reserve(n_queries + 1);
+  ops.neighbors.reserve(expected);
+  ops.weights.reserve(expected * ops.n_rows);
+  ops.order_used.reserve(n_queries);
+
+  WlsWorkspace<D> ws;
+  auto& w = ws.impl();
+  w.candidates.reserve(256);
+  w.offsets.reserve(max_stencil_size<D>());
+  w.chosen.reserve(max_stencil_size<D>());
+  w.rows.reserve(static_cast<std::size_t>(max_stencil_size<D>()) * ops.n_rows);
+  for (std::size_t i = first; i < last; ++i) {
+    gather(ws, positions, neighbors, box, i, ops.coincident_ignored);
+    ops.order_used.push_back(static_cast<std::int8_t>(fit_query(ws, options, ops.n_rows)));
+    for (const int k : w.chosen) ops.neighbors.push_back(w.candidates[k].j);
+    ops.weights.insert(ops.weights.end(), w.rows.begin(), w.rows.end());
+    ops.offsets.push_back(static_cast<Index>(ops.neighbors.size()));
+  }
+  return ops;
+}
+
+template <int D>
+WlsOperators<D> build_operators(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
+                                const WlsOptions& options) {
+  return build_operators(positions, neighbors, box, options, 0, neighbors.size());
+}
+
+template <int D>
+void append_rows(WlsOperators<D>& into, const WlsOperators<D>& rows) {
+  if (into.n_rows != rows.n_rows) throw std::invalid_argument("append_rows: operator sets differ in rows");
+  const Index base = into.offsets.back();
+  for (std::size_t k = 1; k < rows.offsets.size(); ++k) into.offsets.push_back(base + rows.offsets[k]);
+  into.neighbors.insert(into.neighbors.end(), rows.neighbors.begin(), rows.neighbors.end());
+  into.weights.insert(into.weights.end(), rows.weights.begin(), rows.weights.end());
+  into.order_used.insert(into.order_used.end(), rows.order_used.begin(), rows.order_used.end());
+  into.coincident_ignored += rows.coincident_ignored;
+}
+
+template <int D>
+std::array<std::size_t, 5> count_orders(const WlsOperators<D>& ops) {
+  std::array<std::size_t, 5> counts{};
+  for (const auto p : ops.order_used) ++counts[static_cast<std::size_t>(p)];
+  return counts;
+}
+
+template <int D>
+void apply(const WlsOperators<D>& ops, Derivative which, std::span<const double> f, std::span<double> out) {
+  const int row = row_of<D>(which);
+  if (row < 0 || row >= ops.n_rows) throw std::invalid_argument("apply: derivative not built in these operators");
+  if (out.size() != ops.size()) throw std::invalid_argument("apply: output size differs from the number of queries");
+  for (std::size_t i = 0; i < ops.size(); ++i) out[i] = apply(ops, which, i, f);
+}
+
+#define LPM_WLS_OPERATORS_INSTANTIATE(D)                                                                   \
+  template WlsOperators<D> build_operators<D>(std::span<const Vec<D>>, const NeighborList&, const Box<D>&, \
+                                              const WlsOptions&, std::size_t, std::size_t);                \
+  template WlsOperators<D> build_operators<D>(std::span<const Vec<D>>, const NeighborList&, const Box<D>&, \
+                                              const WlsOptions&);                                          \
+  template void append_rows<D>(WlsOperators<D>&, const WlsOperators<D>&);                                  \
+  template std::array<std::size_t, 5> count_orders<D>(const WlsOperators<D>&);                             \
+  template void apply<D>(const WlsOperators<D>&, Derivative, std::span<const double>, std::span<double>);
+
+LPM_WLS_OPERATORS_INSTANTIATE(1)
+LPM_WLS_OPERATORS_INSTANTIATE(2)
+LPM_WLS_OPERATORS_INSTANTIATE(3)
+
+}  // namespace lpm

@@ -1,0 +1,1 @@
+lpm_add_test(test_config SOURCES test_config.cpp LIBS lpm_config)

@@ -1,0 +1,113 @@
+// Problem-file validation: every error names file, line, column and key.
+#include <catch2/catch.hpp>
+
+#include "io/config/ProblemConfig.hpp"
+
+using namespace lpm;
+
+namespace {
+
+const char* kValid = R"(# Uniform gas at rest
+[problem]
+name = "uniform"
+dimension = 1
+
+[domain]
+lo = [0.0]
+hi = [1.0]
+
+[boundary]
+x = "periodic"
+
+[particles]
+spacing = 0.01
+
+[[fluid]]
+name = "gas"
+geometry = { shape = "line", lo = [0.0], hi = [1.0] }
+eos = { type = "polytropic", gamma = 1.4 }
+initial = { kind = "uniform", density = 1.0, pressure = 1.0 }
+
+[scheme]
+method = "upwind"
+
+[time]
+end_time = 0.1
+cfl = 0.5
+
+[output]
+interval = 0.05
+)";
+
+std::string error_of(const std::string& text, const std::vector<std::string>& overrides = {}) {
+  try {
+    read_problem_text("p.toml", text, overrides);
+  } catch (const ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+
+std::string replace(std::string s, const std::string& from, const std::string& to) {
+  const auto pos = s.find(from);
+  REQUIRE(pos != std::string::npos);
+  return s.replace(pos, from.size(), to);
+}
+
+}  // namespace
+
+TEST_CASE("a valid problem resolves with defaults recorded", "[config]") {
+  const ProblemSpec p = read_problem_text("p.toml", kValid, {});
+  CHECK(p.dimension == 1);
+  CHECK(p.particles.spacing == 0.01);
+  CHECK(p.boundary[0][0] == BoundaryKind::Periodic);
+  REQUIRE(p.output.times.size() == 2);
+  CHECK(p.output.times[1] == Approx(0.1));
+  CHECK(std::holds_alternative<Polytropic>(p.fluids.at(0).eos));
+  bool has_default_limiter = false;
+  for (const auto& k : p.resolved)
+    if (k.path == "scheme.limiter") has_default_limiter = k.defaulted && k.value == "\"van_leer\"";
+  CHECK(has_default_limiter);
+}
+
+TEST_CASE("errors name file, line, column and key", "[config]") {
+  CHECK(error_of(replace(kValid, "cfl = 0.5", "cfl = -1.0")) ==
+        "p.toml:27:7: time.cfl: must be in (0, 1], got -1");
+  CHECK(error_of(replace(kValid, "cfl = 0.5", "cfl = \"big\"")) ==
+        "p.toml:27:7: time.cfl: expected a number, got string \"big\"");
+  CHECK(error_of(replace(kValid, "cfl = 0.5", "cfl = 0.5\ncfll = 3")) == "p.toml:28:8: time.cfll: unknown key (see README, 'Problem file keys')");
+  CHECK(error_of(replace(kValid, "spacing = 0.01", "spacing = -0.01")) ==
+        "p.toml:14:11: particles.spacing: must be > 0, got -0.01");
+  CHECK(error_of(replace(kValid, "gamma = 1.4", "gamma = 1.0")).find("fluid.0.eos.gamma: must be > 1") !=
+        std::string::npos);
+  CHECK(error_of(replace(kValid, "end_time = 0.1\n", "")).find("time.end_time: missing required key") !=
+        std::string::npos);
+  CHECK(error_of(replace(kValid, "dimension = 1", "dimension = 4")).rfind("p.toml:4:13: problem.dimension", 0) == 0);
+  CHECK(error_of(replace(kValid, "[scheme]\nmethod = \"upwind\"\n", "")) ==
+        "p.toml:1:1: scheme: missing required section [scheme]");
+  CHECK(error_of(replace(kValid, "name = \"gas\"", "name = \"gas\"\ncolor = 1")) ==
+        "p.toml:18:9: fluid.0.color: unknown key (see README, 'Problem file keys')");
+  CHECK(error_of(replace(kValid, "x = \"periodic\"", "x = [\"periodic\", \"wall\"]"))
+            .find("boundary.x: periodic must apply to both sides") != std::string::npos);
+  CHECK(error_of(replace(kValid, "[problem]", "[problem")).rfind("p.toml:2:", 0) == 0);
+}
+
+TEST_CASE("stiffened gas rejects P <= -Pinf", "[config]") {
+  std::string t = replace(kValid, "type = \"polytropic\", gamma = 1.4", "type = \"stiffened_gas\", gamma = 6, Pinf = 7000");
+  CHECK(error_of(replace(t, "pressure = 1.0", "pressure = -6999.0")).empty());
+  CHECK(error_of(replace(t, "pressure = 1.0", "pressure = -7000.0")).find("fluid.0.initial.pressure") !=
+        std::string::npos);
+}
+
+TEST_CASE("--set overrides keys with type checking", "[config]") {
+  const ProblemSpec p = read_problem_text("p.toml", kValid, {"particles.spacing=0.005", "scheme.method=beam_warming",
+                                                              "time.cfl=1"});
+  CHECK(p.particles.spacing == 0.005);
+  CHECK(p.scheme.method == "beam_warming");
+  CHECK(p.time.cfl == 1.0);
+  CHECK(error_of(kValid, {"time.cfl=abc"}) == "--set time.cfl=abc: time.cfl: expected a number, got string \"abc\"");
+  CHECK(error_of(kValid, {"time.cfll=1"}) == "--set time.cfll=1: time.cfll: unknown key (see README, 'Problem file keys')");
+  CHECK(error_of(kValid, {"fluid.0.eos.gamma=0.5"}) == "--set fluid.0.eos.gamma=0.5: fluid.0.eos.gamma: must be > 1, got 0.5");
+  CHECK(error_of(kValid, {"fluid.3.name=x"}).find("index 3 out of range") != std::string::npos);
+  CHECK(error_of(kValid, {"nonsense"}).find("expected section.key=value") != std::string::npos);
+}
