@@ -1,7 +1,8 @@
 // Build + query time of the whole neighbour search per particle, ~20 neighbours per particle,
 // for uniform random points (where cell lists are meant to win) and Gaussian clusters with
 // 1000x density contrast (where the automatic rule picks the kd-tree).
-// Counter "per_particle" is wall time per particle of one find_neighbors call.
+// Counter "per_particle" is CPU time per particle of one find_neighbors call; the label is the
+// method actually used (what Automatic chose).
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -51,22 +52,30 @@ double radius_for(int D, std::size_t n, Layout layout) {
   return std::pow(20.0 / (density * ball), 1.0 / D);
 }
 
+// reuse = 0: the free function find_neighbors, which allocates everything afresh each call;
+// reuse = 1: one NeighborSearch and NeighborList kept across calls, as in a time loop.
 template <int D, Layout layout>
 void BM_find_neighbors(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   const auto method = static_cast<SearchMethod>(state.range(1));
+  const bool reuse = state.range(2) != 0;
   const auto& x = cached_points<D>(n, layout);
   const Box<D> box;  // unit box, open axes
   const double radius = radius_for(D, n, layout);
-  std::size_t pairs = 0;
+  NeighborSearch<D> search;
+  NeighborList list;
+  SearchMethod used = method;
   for (auto _ : state) {
-    const auto list = find_neighbors<D>(x, box, radius, method);
-    pairs = list.indices.size();
+    if (reuse) {
+      used = search.find(x, x, box, radius, method, true, list);
+    } else {
+      list = find_neighbors<D>(x, box, radius, method);
+    }
     benchmark::DoNotOptimize(list.indices.data());
   }
-  state.SetLabel(search_method_name(method == SearchMethod::Automatic ? choose_search_method<D>(x, box, radius)
-                                                                       : method));
-  state.counters["neighbours"] = static_cast<double>(pairs) / static_cast<double>(n);
+  if (used == SearchMethod::Automatic) used = choose_search_method<D>(x, box, radius);
+  state.SetLabel(search_method_name(used));
+  state.counters["neighbours"] = static_cast<double>(list.indices.size()) / static_cast<double>(n);
   state.counters["per_particle"] = benchmark::Counter(static_cast<double>(n),
                                                       benchmark::Counter::kIsIterationInvariantRate |
                                                           benchmark::Counter::kInvert);
@@ -74,16 +83,19 @@ void BM_find_neighbors(benchmark::State& state) {
 
 void sizes(benchmark::internal::Benchmark* b) {
   for (int method : {static_cast<int>(SearchMethod::CellList), static_cast<int>(SearchMethod::KdTree)}) {
-    for (long n : {10'000L, 100'000L, 1'000'000L}) b->Args({n, method});
+    for (long n : {10'000L, 100'000L, 1'000'000L}) {
+      for (int reuse : {0, 1}) b->Args({n, method, reuse});
+    }
   }
-  b->Unit(benchmark::kMillisecond)->MinTime(0.3);
+  b->ArgNames({"n", "method", "reuse"})->Unit(benchmark::kMillisecond)->MinTime(0.3);
 }
 
 void clustered_sizes(benchmark::internal::Benchmark* b) {
-  for (int method : {static_cast<int>(SearchMethod::CellList), static_cast<int>(SearchMethod::KdTree)}) {
-    b->Args({100'000L, method});
+  for (auto m : {SearchMethod::CellList, SearchMethod::KdTree, SearchMethod::Automatic}) {
+    const int method = static_cast<int>(m);
+    b->Args({100'000L, method, 1});
   }
-  b->Unit(benchmark::kMillisecond)->MinTime(0.3);
+  b->ArgNames({"n", "method", "reuse"})->Unit(benchmark::kMillisecond)->MinTime(0.3);
 }
 
 }  // namespace

@@ -38,7 +38,6 @@ void print_info() {
   };
   fmt::print("\n");
   list("schemes:", lpm::scheme_method_names());
-  list("limiters:", lpm::limiter_names());
   list("integrators:", lpm::integrator_names());
   list("eos:", {"polytropic", "stiffened_gas"});
   list("geometries:", lpm::shape_kinds());

@@ -89,6 +89,7 @@ void CellList<D>::build(std::span<const Vec<D>> sources, const Box<D>& box, doub
   // Too many (mostly empty) cells for the points: coarsen rather than exhaust memory.
   while (count_cells(e, box, width) > max_cells) width *= 1.5;
   grid_ = make_grid(e, box, width);
+  inverse_cell_size_ = grid_.cell_size.cwiseInverse();
 
   std::size_t stride = 1;
   for (int k = 0; k < D; ++k) {
@@ -129,7 +130,7 @@ template <int D>
 std::array<double, D> CellList<D>::cell_coordinate(const Vec<D>& x) const {
   const Vec<D> xw = box_.wrap(x);
   std::array<double, D> c;
-  for (int k = 0; k < D; ++k) c[k] = std::floor((xw[k] - grid_.origin[k]) / grid_.cell_size[k]);
+  for (int k = 0; k < D; ++k) c[k] = std::floor((xw[k] - grid_.origin[k]) * inverse_cell_size_[k]);
   return c;
 }
 

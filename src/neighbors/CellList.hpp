@@ -60,6 +60,7 @@ class CellList {
   Box<D> box_;
   double radius2_ = 0.0;
   CellGrid<D> grid_;
+  Vec<D> inverse_cell_size_ = Vec<D>::Ones();
   std::array<std::size_t, D> stride_{};
   std::vector<Index> cell_start_;  // sources of cell c: sorted_*[cell_start_[c] .. cell_start_[c+1])
   std::vector<Vec<D>> sorted_position_;  // wrapped on periodic axes, like the kd-tree's points

@@ -5,37 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "neighbors/CellList.hpp"
-#include "neighbors/KdTree.hpp"
-
 namespace lpm {
-namespace {
-
-// Runs query_into(i, found) for every query i in `order` (a permutation keeping consecutive
-// queries close in space, for cache locality), then lays the lists out in query order.
-template <class QueryInto>
-NeighborList gather_in_order(const std::vector<Index>& order, QueryInto&& query_into) {
-  const std::size_t n = order.size();
-  std::vector<Index> found_indices;
-  std::vector<Index> start(n), count(n);
-  std::vector<Neighbor> found;
-  for (const Index i : order) {
-    query_into(i, found);
-    start[i] = static_cast<Index>(found_indices.size());
-    count[i] = static_cast<Index>(found.size());
-    for (const auto& f : found) found_indices.push_back(f.index);
-  }
-  NeighborList list;
-  list.offsets.reserve(n + 1);
-  for (std::size_t i = 0; i < n; ++i) list.offsets.push_back(list.offsets.back() + count[i]);
-  list.indices.resize(found_indices.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    std::copy_n(found_indices.begin() + start[i], count[i], list.indices.begin() + list.offsets[i]);
-  }
-  return list;
-}
-
-}  // namespace
 
 const char* search_method_name(SearchMethod method) {
   switch (method) {
@@ -61,10 +31,35 @@ SearchMethod choose_search_method(std::span<const Vec<D>> points, const Box<D>& 
   return cells > max_cells ? SearchMethod::KdTree : SearchMethod::CellList;
 }
 
+// Runs query_into(i, found_) for every query i in the cell order of query_cells_ (consecutive
+// queries close in space, for cache locality), then lays the lists out in query order.
 template <int D>
-NeighborList find_neighbors(std::span<const Vec<D>> sources, std::span<const Vec<D>> queries,
-                            const Box<D>& box, double radius, SearchMethod method,
-                            bool queries_are_sources) {
+template <class QueryInto>
+void NeighborSearch<D>::gather_in_cell_order(QueryInto&& query_into, NeighborList& list) {
+  const auto& order = query_cells_.cell_order();
+  const std::size_t n = order.size();
+  found_indices_.clear();
+  start_.resize(n);
+  count_.resize(n);
+  for (const Index i : order) {
+    query_into(i, found_);
+    start_[i] = static_cast<Index>(found_indices_.size());
+    count_[i] = static_cast<Index>(found_.size());
+    for (const auto& f : found_) found_indices_.push_back(f.index);
+  }
+  list.offsets.clear();
+  list.offsets.push_back(0);
+  for (std::size_t i = 0; i < n; ++i) list.offsets.push_back(list.offsets.back() + count_[i]);
+  list.indices.resize(found_indices_.size());
+  for (std::size_t i = 0; i < n; ++i) {
+    std::copy_n(found_indices_.begin() + start_[i], count_[i], list.indices.begin() + list.offsets[i]);
+  }
+}
+
+template <int D>
+SearchMethod NeighborSearch<D>::find(std::span<const Vec<D>> sources, std::span<const Vec<D>> queries,
+                                     const Box<D>& box, double radius, SearchMethod method,
+                                     bool queries_are_sources, NeighborList& list) {
   if (queries_are_sources && queries.size() > sources.size()) {
     throw std::invalid_argument("find_neighbors: queries_are_sources with more queries (" +
                                 std::to_string(queries.size()) + ") than sources (" +
@@ -73,24 +68,29 @@ NeighborList find_neighbors(std::span<const Vec<D>> sources, std::span<const Vec
   if (method == SearchMethod::Automatic) method = choose_search_method(sources, box, radius);
 
   const auto exclude = [&](Index i) { return queries_are_sources ? i : Index{-1}; };
-  // Queries are visited in the cell order of a cell list over the queries themselves.
-  CellList<D> query_cells;
-  query_cells.build(queries, box, radius);
+  query_cells_.build(queries, box, radius);
   if (method == SearchMethod::CellList) {
     const bool same_points = queries.data() == sources.data() && queries.size() == sources.size();
-    CellList<D> source_cells;
-    if (!same_points) source_cells.build(sources, box, radius);
-    const CellList<D>& cells = same_points ? query_cells : source_cells;
-    return gather_in_order(query_cells.cell_order(), [&](Index i, std::vector<Neighbor>& found) {
-      cells.query(queries[i], exclude(i), found);
-    });
+    if (!same_points) source_cells_.build(sources, box, radius);
+    const CellList<D>& cells = same_points ? query_cells_ : source_cells_;
+    gather_in_cell_order([&](Index i, std::vector<Neighbor>& found) { cells.query(queries[i], exclude(i), found); },
+                         list);
+  } else {
+    tree_.build(sources, box, radius);
+    gather_in_cell_order(
+        [&](Index i, std::vector<Neighbor>& found) { tree_.query(queries[i], exclude(i), found, scratch_); }, list);
   }
-  KdTree<D> tree;
-  tree.build(sources, box, radius);
-  std::vector<std::pair<std::uint32_t, double>> scratch;
-  return gather_in_order(query_cells.cell_order(), [&](Index i, std::vector<Neighbor>& found) {
-    tree.query(queries[i], exclude(i), found, scratch);
-  });
+  return method;
+}
+
+template <int D>
+NeighborList find_neighbors(std::span<const Vec<D>> sources, std::span<const Vec<D>> queries,
+                            const Box<D>& box, double radius, SearchMethod method,
+                            bool queries_are_sources) {
+  NeighborSearch<D> search;
+  NeighborList list;
+  search.find(sources, queries, box, radius, method, queries_are_sources, list);
+  return list;
 }
 
 template <int D>
@@ -100,6 +100,7 @@ NeighborList find_neighbors(std::span<const Vec<D>> points, const Box<D>& box, d
 }
 
 #define LPM_INSTANTIATE_NEIGHBOR_SEARCH(D)                                                        \
+  template class NeighborSearch<D>;                                                               \
   template SearchMethod choose_search_method<D>(std::span<const Vec<D>>, const Box<D>&, double); \
   template NeighborList find_neighbors<D>(std::span<const Vec<D>>, std::span<const Vec<D>>,      \
                                           const Box<D>&, double, SearchMethod, bool);            \

@@ -8,11 +8,16 @@
 // Cell lists and the kd-tree return exactly the same lists. On periodic axes radius must be
 // below half the box length (std::invalid_argument otherwise). On open axes points may lie
 // outside [lo, hi].
+#include <cstdint>
 #include <span>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 #include "geometry/Box.hpp"
 #include "geometry/Vec.hpp"
+#include "neighbors/CellList.hpp"
+#include "neighbors/KdTree.hpp"
 #include "neighbors/NeighborList.hpp"
 
 namespace lpm {
@@ -27,9 +32,37 @@ SearchMethod search_method_from_name(std::string_view name);
 // Automatic rule: the kd-tree when a cell list with cells of size radius would need more than
 // max_cells_per_point (8) cells per source point, i.e. the points fill their bounding box
 // (periodic axes: the box) so unevenly that most cells would be empty; cell lists otherwise.
+// Within that limit the cost of a cell list per neighbour found does not depend on density;
+// beyond it the cell list must coarsen its cells, and on Gaussian clusters with 1000x density
+// contrast in 3D that made it 20 times slower than the kd-tree (bench_neighbors).
 // Never returns Automatic.
 template <int D>
 SearchMethod choose_search_method(std::span<const Vec<D>> points, const Box<D>& box, double radius);
+
+// Neighbour search that keeps its structures and buffers between calls (one per simulation,
+// rebuilt every step): after the first calls it allocates only when the problem grows.
+template <int D>
+class NeighborSearch {
+ public:
+  // As find_neighbors below; `list` is overwritten and its capacity reused. Returns the method
+  // used (what Automatic chose).
+  SearchMethod find(std::span<const Vec<D>> sources, std::span<const Vec<D>> queries,
+                    const Box<D>& box, double radius, SearchMethod method,
+                    bool queries_are_sources, NeighborList& list);
+
+ private:
+  template <class QueryInto>
+  void gather_in_cell_order(QueryInto&& query_into, NeighborList& list);
+
+  CellList<D> query_cells_;
+  CellList<D> source_cells_;
+  KdTree<D> tree_;
+  std::vector<Neighbor> found_;
+  std::vector<std::pair<std::uint32_t, double>> scratch_;
+  std::vector<Index> found_indices_;
+  std::vector<Index> start_;
+  std::vector<Index> count_;
+};
 
 // Neighbours among `sources` of each point of `queries`. With queries_are_sources, query i is
 // source i (queries is the leading part of sources, e.g. the fluid particles before their

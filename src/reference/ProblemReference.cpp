@@ -104,7 +104,7 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
     return PrimitiveState{st.density, st.velocity[0], st.pressure};
   };
   auto grid = std::make_shared<GridSolution>(solve_on_grid(opt, mat, initial, t));
-  ref.name = fmt::format("grid_muscl_{}", opt.cells);
+  ref.name = fmt::format("grid_plm_hllc_{}", opt.cells);
   ref.at = [grid, origin](const Vec<D>& x) {
     if (D == 1) return along<D>(interpolate(*grid, x[0]), 0, Vec<D>::Zero());
     const Vec<D> d = x - origin;

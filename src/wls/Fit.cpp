@@ -72,8 +72,10 @@ double kernel(WeightKind kind, double param, double q) {
   return 1.0;
 }
 
-// Fills the weighted, scaled, column-equilibrated matrix for monomials [m_begin, m_end) and
-// factorises it. Returns h (the stencil radius) or 0 when all offsets vanish.
+// Fills the weighted matrix of monomials [m_begin, m_end) of the offsets divided by h and
+// factorises it. Columns are deliberately not equilibrated: with offsets in the unit ball the
+// monomials are O(1) on a well-spread stencil, and a point set that is thin in some direction
+// then shows up as a small pivot instead of being rescaled into huge weights. Returns h (the stencil radius) or 0 when all offsets vanish.
 template <int D>
 double factorise(FitScratch<D>& s, std::span<const Vec<D>> offsets, int m_begin, int m_end, const WlsOptions& options) {
   const auto& mono = monomials<D>();
@@ -99,25 +101,17 @@ double factorise(FitScratch<D>& s, std::span<const Vec<D>> offsets, int m_begin,
       s.B(j, k) = phi;
     }
   }
-  s.col_scale.resize(m);
-  for (int k = 0; k < m; ++k) {
-    const double c = s.B.col(k).norm();
-    s.col_scale(k) = c > 0.0 ? c : 1.0;
-    s.B.col(k) /= s.col_scale(k);
-  }
   s.qr.setThreshold(options.rank_tolerance);
   s.qr.compute(s.B);
   return h;
 }
 
-// Writes row c of the solution operator for local column k, given y = Q [v; 0] assembled by the
-// caller: coefficient a_k = sum_j y_j sqrt(w_j) (f_j - f_i) / col_scale_k, derivative
-// = alpha! a_k / h^|alpha|.
+// Writes one solution row, given y = [v; 0] set by the caller: y <- Q y, then coefficient
+// a_k = sum_j y_j sqrt(w_j) (f_j - f_i) and derivative = factor a_k (factor = alpha! / h^|alpha|).
 template <int D>
-void write_row(FitScratch<D>& s, int n, int k, double factor, double* row) {
+void write_row(FitScratch<D>& s, int n, double factor, double* row) {
   s.y.applyOnTheLeft(s.qr.householderQ());
-  const double scale = factor / s.col_scale(k);
-  for (int j = 0; j < n; ++j) row[j] = s.y(j) * s.sqrt_w(j) * scale;
+  for (int j = 0; j < n; ++j) row[j] = s.y(j) * s.sqrt_w(j) * factor;
 }
 
 template <int D>
@@ -148,7 +142,7 @@ bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, 
     s.y(column_position(s, k)) = 1.0;
     R.transpose().solveInPlace(s.y.head(m));
     const int g = m_begin + k;
-    write_row(s, n, k, mono.factorial[g] / std::pow(h, mono.degree[g]), rows + static_cast<std::size_t>(k) * n);
+    write_row(s, n, mono.factorial[g] / std::pow(h, mono.degree[g]), rows + static_cast<std::size_t>(k) * n);
   }
   return true;
 }
@@ -182,7 +176,7 @@ void fit_linear_min_norm(FitScratch<D>& s, std::span<const Vec<D>> offsets, cons
     s.y.setZero(n);
     const int sigma = column_position(s, k);
     for (int a = 0; a < top; ++a) s.y(a) = pinv_R(sigma, a);
-    write_row(s, n, k, 1.0 / h, rows + static_cast<std::size_t>(k) * n);
+    write_row(s, n, 1.0 / h, rows + static_cast<std::size_t>(k) * n);
   }
 }
 

@@ -16,11 +16,9 @@ struct FitScratch {
   // Dynamic size with compile-time maxima: storage is inline, resizing never allocates.
   using Matrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor, kMaxPoints, kMaxMonomials>;
   using PointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxPoints, 1>;
-  using MonomialVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxMonomials, 1>;
 
   Matrix B;
   PointVector sqrt_w, y;
-  MonomialVector col_scale;
   Eigen::ColPivHouseholderQR<Matrix> qr{kMaxPoints, kMaxMonomials};
 };
 

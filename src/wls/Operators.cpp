@@ -167,36 +167,74 @@ int fit_query(WlsWorkspace<D>& ws, const WlsOptions& o, int n_rows) {
 }  // namespace
 
 template <int D>
-WlsOperators<D> build_operators(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
-                                const WlsOptions& options, std::size_t first, std::size_t last) {
-  validate(options, D);
+std::vector<WlsOperators<D>> build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors,
+                                                 const Box<D>& box, const WlsOptions& options,
+                                                 std::span<const Stencil> stencils, std::size_t first,
+                                                 std::size_t last) {
+  std::vector<WlsOptions> per_stencil;
+  for (const auto& st : stencils) {
+    per_stencil.push_back(options);
+    per_stencil.back().stencil = st;
+    validate(per_stencil.back(), D);
+  }
   if (first > last || last > neighbors.size() || last > positions.size())
     throw std::invalid_argument("build_operators: query range outside the neighbour list or positions");
-  WlsOperators<D> ops;
-  ops.stencil = options.stencil;
-  ops.order = options.order;
-  ops.n_rows = derivative_row_count(D, options.second_derivatives);
   const std::size_t n_queries = last - first;
-  const std::size_t expected = n_queries * stencil_target(D, options.order, options.stencil.kind);
-  ops.offsets.reserve(n_queries + 1);
-  ops.neighbors.reserve(expected);
-  ops.weights.reserve(expected * ops.n_rows);
-  ops.order_used.reserve(n_queries);
+  const int n_rows = derivative_row_count(D, options.second_derivatives);
+  std::vector<WlsOperators<D>> sets(stencils.size());
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    auto& ops = sets[s];
+    ops.stencil = stencils[s];
+    ops.order = options.order;
+    ops.n_rows = n_rows;
+    const std::size_t expected = n_queries * stencil_target(D, options.order, stencils[s].kind);
+    ops.offsets.reserve(n_queries + 1);
+    ops.neighbors.reserve(expected);
+    ops.weights.reserve(expected * n_rows);
+    ops.order_used.reserve(n_queries);
+  }
 
   WlsWorkspace<D> ws;
   auto& w = ws.impl();
   w.candidates.reserve(256);
   w.offsets.reserve(max_stencil_size<D>());
   w.chosen.reserve(max_stencil_size<D>());
-  w.rows.reserve(static_cast<std::size_t>(max_stencil_size<D>()) * ops.n_rows);
+  w.rows.reserve(static_cast<std::size_t>(max_stencil_size<D>()) * n_rows);
   for (std::size_t i = first; i < last; ++i) {
-    gather(ws, positions, neighbors, box, i, ops.coincident_ignored);
-    ops.order_used.push_back(static_cast<std::int8_t>(fit_query(ws, options, ops.n_rows)));
-    for (const int k : w.chosen) ops.neighbors.push_back(w.candidates[k].j);
-    ops.weights.insert(ops.weights.end(), w.rows.begin(), w.rows.end());
-    ops.offsets.push_back(static_cast<Index>(ops.neighbors.size()));
+    std::size_t coincident = 0;
+    gather(ws, positions, neighbors, box, i, coincident);
+    for (std::size_t s = 0; s < sets.size(); ++s) {
+      auto& ops = sets[s];
+      ops.coincident_ignored += coincident;
+      ops.order_used.push_back(static_cast<std::int8_t>(fit_query(ws, per_stencil[s], n_rows)));
+      for (const int k : w.chosen) ops.neighbors.push_back(w.candidates[k].j);
+      ops.weights.insert(ops.weights.end(), w.rows.begin(), w.rows.end());
+      ops.offsets.push_back(static_cast<Index>(ops.neighbors.size()));
+    }
   }
-  return ops;
+  return sets;
+}
+
+template <int D>
+std::vector<WlsOperators<D>> build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors,
+                                                 const Box<D>& box, const WlsOptions& options,
+                                                 std::span<const Stencil> stencils) {
+  return build_operator_sets(positions, neighbors, box, options, stencils, 0, neighbors.size());
+}
+
+template <int D>
+WlsOperators<D> build_operators(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
+                                const WlsOptions& options, std::size_t first, std::size_t last) {
+  return std::move(build_operator_sets(positions, neighbors, box, options, std::span<const Stencil>(&options.stencil, 1),
+                                       first, last)
+                       .front());
+}
+
+std::vector<Stencil> one_sided_stencils(int dim, StencilKind kind) {
+  std::vector<Stencil> out;
+  for (int a = 0; a < dim; ++a)
+    for (const int side : {1, -1}) out.push_back({kind, a, side});
+  return out;
 }
 
 template <int D>
@@ -231,14 +269,28 @@ void apply(const WlsOperators<D>& ops, Derivative which, std::span<const double>
   for (std::size_t i = 0; i < ops.size(); ++i) out[i] = apply(ops, which, i, f);
 }
 
+template <int D>
+void apply_all(const WlsOperators<D>& ops, std::span<const double> f, std::span<double> out) {
+  const std::size_t n_rows = static_cast<std::size_t>(ops.n_rows);
+  if (out.size() != ops.size() * n_rows) throw std::invalid_argument("apply_all: output size must be queries x rows");
+  for (std::size_t i = 0; i < ops.size(); ++i) apply_all(ops, i, f, out.subspan(i * n_rows, n_rows));
+}
+
 #define LPM_WLS_OPERATORS_INSTANTIATE(D)                                                                   \
   template WlsOperators<D> build_operators<D>(std::span<const Vec<D>>, const NeighborList&, const Box<D>&, \
                                               const WlsOptions&, std::size_t, std::size_t);                \
   template WlsOperators<D> build_operators<D>(std::span<const Vec<D>>, const NeighborList&, const Box<D>&, \
                                               const WlsOptions&);                                          \
+  template std::vector<WlsOperators<D>> build_operator_sets<D>(std::span<const Vec<D>>, const NeighborList&,       \
+                                                               const Box<D>&, const WlsOptions&,                  \
+                                                               std::span<const Stencil>, std::size_t, std::size_t); \
+  template std::vector<WlsOperators<D>> build_operator_sets<D>(std::span<const Vec<D>>, const NeighborList&,       \
+                                                               const Box<D>&, const WlsOptions&,                  \
+                                                               std::span<const Stencil>);                         \
   template void append_rows<D>(WlsOperators<D>&, const WlsOperators<D>&);                                  \
   template std::array<std::size_t, 5> count_orders<D>(const WlsOperators<D>&);                             \
-  template void apply<D>(const WlsOperators<D>&, Derivative, std::span<const double>, std::span<double>);
+  template void apply<D>(const WlsOperators<D>&, Derivative, std::span<const double>, std::span<double>); \
+  template void apply_all<D>(const WlsOperators<D>&, std::span<const double>, std::span<double>);
 
 LPM_WLS_OPERATORS_INSTANTIATE(1)
 LPM_WLS_OPERATORS_INSTANTIATE(2)

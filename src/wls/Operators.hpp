@@ -57,6 +57,17 @@ constexpr int row_of(Derivative which) {
   return D + a * D - a * (a - 1) / 2 + (b - a);
 }
 
+// Inverse of row_of: the derivative held by row r of a D-dimensional operator set.
+template <int D>
+constexpr Derivative derivative_of_row(int row) {
+  if (row < D) return first_derivative(row);
+  int r = row - D;
+  for (int a = 0; a < D; ++a)
+    for (int b = a; b < D; ++b)
+      if (r-- == 0) return second_derivative(a, b);
+  return Derivative::x;  // not a row of a D-dimensional set
+}
+
 template <int D>
 struct WlsOperators {
   Stencil stencil{};
@@ -91,6 +102,21 @@ template <int D>
 WlsOperators<D> build_operators(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
                                 const WlsOptions& options);
 
+// Several stencils at once (e.g. all one-sided directions): candidates are gathered once per
+// particle and shared; options.stencil is ignored, set k uses stencils[k].
+template <int D>
+std::vector<WlsOperators<D>> build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors,
+                                                 const Box<D>& box, const WlsOptions& options,
+                                                 std::span<const Stencil> stencils, std::size_t first,
+                                                 std::size_t last);
+template <int D>
+std::vector<WlsOperators<D>> build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors,
+                                                 const Box<D>& box, const WlsOptions& options,
+                                                 std::span<const Stencil> stencils);
+
+// x+, x-, y+, y-, z+, z- (the first 2 dim of them) of one_sided or upwind_biased kind.
+std::vector<Stencil> one_sided_stencils(int dim, StencilKind kind = StencilKind::one_sided);
+
 // Appends the rows of a later query range (built with the same options).
 template <int D>
 void append_rows(WlsOperators<D>& into, const WlsOperators<D>& rows);
@@ -113,6 +139,26 @@ inline double apply(const WlsOperators<D>& ops, Derivative which, std::size_t i,
   for (std::size_t k = 0; k < len; ++k) sum += w[k] * (f[nb[k]] - fi);
   return sum;
 }
+
+// Every row at query i in one pass over its weight block: out[r] = derivative of row r.
+template <int D>
+inline void apply_all(const WlsOperators<D>& ops, std::size_t i, std::span<const double> f, std::span<double> out) {
+  assert(out.size() >= static_cast<std::size_t>(ops.n_rows));
+  const Index begin = ops.offsets[i];
+  const std::size_t len = static_cast<std::size_t>(ops.offsets[i + 1] - begin);
+  const double* w = ops.weights.data() + static_cast<std::size_t>(begin) * ops.n_rows;
+  const Index* nb = ops.neighbors.data() + begin;
+  const double fi = f[i];
+  for (int r = 0; r < ops.n_rows; ++r) out[r] = 0.0;
+  for (std::size_t k = 0; k < len; ++k) {
+    const double df = f[nb[k]] - fi;
+    for (int r = 0; r < ops.n_rows; ++r) out[r] += w[r * len + k] * df;
+  }
+}
+
+// out[i * n_rows + r] = row r at query i, for every query; out.size() must be size() * n_rows.
+template <int D>
+void apply_all(const WlsOperators<D>& ops, std::span<const double> f, std::span<double> out);
 
 // out[i] = derivative at every query; out.size() must equal ops.size(). Throws
 // std::invalid_argument when the derivative was not built.

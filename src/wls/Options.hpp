@@ -35,8 +35,8 @@ struct WlsOptions {
   bool second_derivatives = true;  // rows xx, xy, ... ; skip them for first-order runs
   double cone_half_angle_deg = 60.0;  // one-sided / upwind-biased cone around the axis, (0, 90]
   Stencil stencil{};
-  // A fit counts as rank-deficient when a pivot of the column-equilibrated QR falls below this
-  // fraction of the largest pivot; it then grows its stencil or lowers its order.
+  // A fit counts as rank-deficient when a QR pivot (offsets scaled to the unit ball) falls below
+  // this fraction of the largest pivot; it then grows its stencil or lowers its order.
   double rank_tolerance = 1e-7;
 };
 

@@ -64,10 +64,10 @@ TEST_CASE("a valid problem resolves with defaults recorded", "[config]") {
   REQUIRE(p.output.times.size() == 2);
   CHECK(p.output.times[1] == Approx(0.1));
   CHECK(std::holds_alternative<Polytropic>(p.fluids.at(0).eos));
-  bool has_default_limiter = false;
+  bool has_default_search = false;
   for (const auto& k : p.resolved)
-    if (k.path == "scheme.limiter") has_default_limiter = k.defaulted && k.value == "\"van_leer\"";
-  CHECK(has_default_limiter);
+    if (k.path == "scheme.neighbor_search") has_default_search = k.defaulted && k.value == "\"automatic\"";
+  CHECK(has_default_search);
 }
 
 TEST_CASE("errors name file, line, column and key", "[config]") {

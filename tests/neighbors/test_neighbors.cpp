@@ -301,6 +301,26 @@ TEST_CASE("reused search objects rebuild cleanly", "[neighbors]") {
   }
 }
 
+TEST_CASE("a reused NeighborSearch gives fresh results and reports its method", "[neighbors]") {
+  NeighborSearch<2> search;
+  NeighborList list;
+  const auto box = unit_box<2>({false, true});
+  const auto uniform = uniform_points<2>(900, box, 31);
+  const auto clustered = clustered_points<2>(900, 32);
+  // The automatic choice is the cell list for the first and last, the kd-tree for the second.
+  const std::vector<std::pair<const std::vector<Vec<2>>*, double>> cases = {
+      {&uniform, 0.05}, {&clustered, 0.004}, {&uniform, 0.03}};
+  for (const auto& [x, radius] : cases) {
+    for (auto method : {SearchMethod::CellList, SearchMethod::KdTree, SearchMethod::Automatic}) {
+      const auto used = search.find(*x, *x, box, radius, method, true, list);
+      CHECK(used == (method == SearchMethod::Automatic ? choose_search_method<2>(*x, box, radius) : method));
+      CHECK(first_difference(list, brute_force(*x, *x, box, radius, true)) == "");
+    }
+  }
+  CHECK(choose_search_method<2>(uniform, box, 0.05) == SearchMethod::CellList);
+  CHECK(choose_search_method<2>(clustered, box, 0.004) == SearchMethod::KdTree);
+}
+
 TEST_CASE("empty point sets", "[neighbors]") {
   const std::vector<Vec<2>> none;
   const auto some = uniform_points<2>(10, unit_box<2>({}), 1);

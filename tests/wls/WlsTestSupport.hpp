@@ -150,14 +150,4 @@ std::array<int, D> derivative_counts(int row) {
   return k;
 }
 
-// The Derivative of operator row r (inverse of row_of).
-template <int D>
-Derivative row_derivative(int row) {
-  const auto k = derivative_counts<D>(row);
-  int a = -1, b = -1;
-  for (int q = 0; q < D; ++q)
-    for (int c = 0; c < k[q]; ++c) (a < 0 ? a : b) = q;
-  return b < 0 ? first_derivative(a) : second_derivative(a, b);
-}
-
 }  // namespace lpm::test

@@ -38,7 +38,7 @@ Errors errors_at(double h, const WlsOptions& o) {
   for (std::size_t i = 0; i < nl.size(); ++i) {
     REQUIRE(ops.order_used[i] == o.order);
     for (int r = 0; r < ops.n_rows; ++r) {
-      const double err = std::abs(apply(ops, row_derivative<D>(r), i, f) - smooth<D>(x[i], derivative_counts<D>(r)));
+      const double err = std::abs(apply(ops, derivative_of_row<D>(r), i, f) - smooth<D>(x[i], derivative_counts<D>(r)));
       (r < D ? e.first : e.second) = std::max(r < D ? e.first : e.second, err);
     }
   }
@@ -55,7 +55,7 @@ void check_orders(const Stencil& stencil) {
     // Coarsest spacing: the stencil radius (~4 spacings) spans a fraction of the field's
     // wavelength, so the ladder is asymptotic; the finest keeps round-off (~1e-16/h^2) far
     // below the truncation error of p = 4 second derivatives (~h^3).
-    const double h0 = 0.08;
+    const double h0 = 0.04;
     Errors e[4];
     for (int l = 0; l < 4; ++l) e[l] = errors_at<D>(h0 / (1 << l), o);
     double first[3], second[3];

@@ -63,7 +63,7 @@ void check_exact(LatticeKind lattice, WeightKind weight) {
         REQUIRE(ops.order_used[i] == p);
         for (int r = 0; r < n_rows; ++r) {
           const double exact = poly.eval(x[i], derivative_counts<D>(r));
-          const double got = apply(ops, row_derivative<D>(r), i, f);
+          const double got = apply(ops, derivative_of_row<D>(r), i, f);
           INFO("row " << r);
           REQUIRE(std::abs(got - exact) <= 1e-9 * scale[r < D ? 0 : 1]);
         }

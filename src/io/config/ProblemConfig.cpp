@@ -26,11 +26,7 @@ const std::vector<std::string>& initial_kind_names() {
   return v;
 }
 const std::vector<std::string>& scheme_method_names() {
-  static const std::vector<std::string> v{"upwind", "beam_warming", "beam_warming_frozen", "beam_warming_limited"};
-  return v;
-}
-const std::vector<std::string>& limiter_names() {
-  static const std::vector<std::string> v{"van_leer", "mc", "minmod"};
+  static const std::vector<std::string> v{"upwind", "beam_warming", "beam_warming_frozen"};
   return v;
 }
 const std::vector<std::string>& integrator_names() {
@@ -221,7 +217,6 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
 
   const Section sch = root.required_table("scheme");
   p.scheme.method = sch.choice("method", scheme_method_names(), "Spatial/temporal scheme.");
-  p.scheme.limiter = sch.choice("limiter", limiter_names(), "van_leer", "Limiter of beam_warming_limited.");
   p.scheme.neighbor_search = sch.choice("neighbor_search", kSearch, "automatic", "Neighbour search structure.");
   p.scheme.wls_weight = sch.choice("wls_weight", kWeights, "uniform", "Weight of the WLS fits.");
   p.scheme.support = sch.number("support", dim == 1 ? 3.1 : 2.6, "Neighbour search radius in units of spacing.");

@@ -1,0 +1,79 @@
+#!/usr/bin/python3
+"""End-to-end checks of the lpm command line: run, check, info, bad input, output layout."""
+import json
+import os
+import subprocess
+import sys
+import tempfile
+
+import h5py
+
+lpm, root = sys.argv[1], sys.argv[2]
+failures = []
+
+
+def check(cond, what):
+    if not cond:
+        failures.append(what)
+        print("FAIL:", what)
+
+
+def run(*args):
+    return subprocess.run([lpm, *args], capture_output=True, text=True)
+
+
+with tempfile.TemporaryDirectory() as tmp:
+    uniform = os.path.join(root, "problems", "uniform_1d.toml")
+    out = os.path.join(tmp, "run")
+    r = run("run", uniform, "--output", out, "--set", "particles.spacing=0.02")
+    check(r.returncode == 0, f"run exits 0 (got {r.returncode}: {r.stderr[-400:]})")
+    summary = json.load(open(os.path.join(out, "summary.json")))
+    for key in ["steps", "rhs_evaluations", "rejected_steps", "wall_seconds", "particles",
+                "particle_updates_per_second", "final_time", "errors"]:
+        check(key in summary, f"summary.json has {key}")
+    check(summary["particles"] == 50, "spacing override gives 50 particles")
+    check(abs(summary["final_time"] - 0.2) < 1e-15, "final time lands on end_time")
+    check(summary["errors"]["pressure"]["Linf"] < 1e-12, "uniform state stays uniform")
+    snaps = sorted(f for f in os.listdir(out) if f.startswith("snapshot_"))
+    check(snaps == ["snapshot_00000.h5", "snapshot_00001.h5", "snapshot_00002.h5"], f"snapshots {snaps}")
+    check(os.path.exists(os.path.join(out, "snapshots.xmf")), "XDMF written")
+    with h5py.File(os.path.join(out, snaps[-1])) as f:
+        check(f["particles/position"].shape == (50, 3), "position is N x 3")
+        check(abs(f.attrs["time"] - 0.2) < 1e-15, "time attribute")
+        check(f.attrs["dimension"] == 1, "dimension attribute")
+        check("uniform_1d" in f["run/problem_text"][()].decode(), "problem text stored")
+
+    # Bad input: exit code 2, file:line:col and key, and earlier results untouched.
+    bad = os.path.join(tmp, "bad.toml")
+    text = open(uniform).read().replace("cfl = 0.5", "cfl = -0.5")
+    open(bad, "w").write(text)
+    before = {f: os.path.getmtime(os.path.join(out, f)) for f in os.listdir(out)}
+    r = run("run", bad, "--output", out)
+    check(r.returncode == 2, f"bad cfl exits 2 (got {r.returncode})")
+    line = next(i for i, l in enumerate(text.splitlines(), 1) if l.startswith("cfl"))
+    check(f"bad.toml:{line}:7: time.cfl: must be in (0, 1]" in r.stderr, f"message names file:line:col: {r.stderr}")
+    after = {f: os.path.getmtime(os.path.join(out, f)) for f in os.listdir(out)}
+    check(before == after, "a rejected run leaves earlier output untouched")
+    r = run("run", uniform, "--output", out, "--set", "time.cfl=abc")
+    check(r.returncode == 2 and "--set time.cfl=abc" in r.stderr, "bad --set exits 2 and names the override")
+    r = run("run", os.path.join(tmp, "missing.toml"))
+    check(r.returncode == 2 and "cannot open" in r.stderr, "missing file exits 2")
+    r = run("run")
+    check(r.returncode == 2, "missing argument exits 2")
+
+    r = run("check", uniform)
+    check(r.returncode == 0 and "scheme.method" in r.stdout and "(default)" in r.stdout, "check prints resolved keys")
+    r = run("info")
+    check(r.returncode == 0 and "beam_warming" in r.stdout and "gaussian_pulse_1d" in r.stdout
+          and "sundials" in r.stdout, "info lists schemes, problems, libraries")
+
+    # Every problem shipped validates.
+    for f in sorted(os.listdir(os.path.join(root, "problems"))):
+        if f.endswith(".toml"):
+            r = run("check", os.path.join(root, "problems", f))
+            check(r.returncode == 0, f"problems/{f} validates: {r.stderr}")
+            first = open(os.path.join(root, "problems", f)).readline()
+            check(first.startswith("# "), f"problems/{f} opens with a comment naming it")
+
+print(f"checks: {len(failures)} failed")
+sys.exit(1 if failures else 0)

@@ -1,0 +1,1 @@
+lpm_add_test(test_eos SOURCES test_eos.cpp LIBS lpm_eos)
