@@ -92,14 +92,6 @@ const Setup<D>& setup() {
   return s;
 }
 
-WlsOptions one_sided(int order, int axis, int side) {
-  WlsOptions o;
-  o.order = order;
-  o.second_derivatives = order >= 2;
-  o.stencil = {StencilKind::one_sided, axis, side};
-  return o;
-}
-
 template <int D>
 std::vector<WlsOperators<D>> build_all(const Setup<D>& s, int order) {
   WlsOptions o;

@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <limits>
 
 #include "eos/Eos.hpp"
 
@@ -62,7 +63,10 @@ TEST_CASE("identities: c^2 = V^2 K, K = (P + e_V)/e_P, G = V K, through the vari
         CHECK(c * c == Approx(V * V * K).epsilon(1e-13));
         CHECK(std::visit([&](const auto& e) { return K_from_energy(e, P, V); }, eos) == Approx(K).epsilon(1e-7));
         CHECK(stiffness_G(eos, P, V) == Approx(V * K).epsilon(1e-14));
-        CHECK(pressure_from_internal_energy(eos, internal_energy(eos, P, V), V) == Approx(P).epsilon(1e-9).margin(1e-9));
+        // e holds P + gamma Pinf: the round trip loses a few ulps of that sum, not of P.
+        const double scale = std::abs(P) - gamma_of(eos) * pressure_floor(eos);
+        CHECK(pressure_from_internal_energy(eos, internal_energy(eos, P, V), V) ==
+              Approx(P).epsilon(0).margin(8 * std::numeric_limits<double>::epsilon() * scale));
       }
     }
   }
