@@ -104,16 +104,20 @@ template <int D>
 void BM_build_one_sided(benchmark::State& state) {
   const auto& s = setup<D>();
   const int order = static_cast<int>(state.range(0));
-  std::size_t reduced = 0;
+  std::size_t full_order = 0, points = 0;
   for (auto _ : state) {
     const auto ops = build_all<D>(s, order);
-    for (const auto& o : ops) reduced += count_orders(o)[static_cast<std::size_t>(order)];
+    for (const auto& o : ops) {
+      full_order += count_orders(o)[static_cast<std::size_t>(order)];
+      points += o.neighbors.size();
+    }
     benchmark::DoNotOptimize(ops.data());
   }
+  const double fits = 2.0 * D * s.x.size() * static_cast<double>(state.iterations());
+  state.counters["mean_stencil"] = static_cast<double>(points) / fits;
   state.counters["per_particle"] = benchmark::Counter(static_cast<double>(s.x.size()),
                                                       benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
-  state.counters["full_order_fraction"] =
-      static_cast<double>(reduced) / (2.0 * D * s.x.size() * static_cast<double>(state.iterations()));
+  state.counters["full_order_fraction"] = static_cast<double>(full_order) / fits;
 }
 
 // Each derivative separately (apply(ops, which, f, out)): one pass over the weights per row.

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "io/output/AtomicFile.hpp"
 #include "io/output/Json.hpp"
 #include "io/output/Snapshot.hpp"
 #include "io/output/Xdmf.hpp"
@@ -81,22 +82,25 @@ template <int D>
 int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   const auto t_start = Clock::now();
   Scene<D> scene = build_scene<D>(spec);
-  for (int k = 0; k < D; ++k)
-    for (int s = 0; s < 2; ++s)
-      if (scene.boundary[k][s] != BoundaryKind::Periodic)
-        throw ConfigError(fmt::format("{}: boundary.{}: \"{}\" boundaries are not implemented yet; only \"periodic\"",
-                                      spec.path, "xyz"[k], boundary_kind_name(scene.boundary[k][s])));
+  if (D > 1)
+    for (int k = 0; k < D; ++k)
+      for (int s = 0; s < 2; ++s)
+        if (scene.boundary[k][s] == BoundaryKind::FreeSurface)
+          throw ConfigError(fmt::format("{}: boundary.{}: free surfaces are implemented in 1D only so far", spec.path,
+                                        "xyz"[k]));
   Particles<D>& p = scene.particles;
   const std::size_t n = p.size();
   if (n == 0) throw ConfigError(fmt::format("{}: the fluid objects contain no particles", spec.path));
 
   NativeOptions opt;
   opt.method = scheme_method_from_name(spec.scheme.method);
+  opt.limiter = limiter_from_name(spec.scheme.limiter);
   opt.search = search_method_from_name(spec.scheme.neighbor_search);
   opt.weight = weight_kind_from_string(spec.scheme.wls_weight);
   opt.support = spec.scheme.support;
   opt.alternate_sweeps = spec.time.alternate_sweeps;
-  NativeStepper<D> stepper(scene.box, scene.materials, opt);
+  opt.vacuum_pressure = spec.vacuum_pressure;
+  NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, opt);
 
   std::filesystem::create_directories(dir);
   RunMetadata meta;
@@ -223,7 +227,30 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   return 0;
 }
 
+template <int D>
+void reference_csv(const ProblemSpec& spec, double t, int points, const std::filesystem::path& file) {
+  const auto ref = make_reference<D>(spec, t);
+  if (!ref) throw ConfigError(fmt::format("{}: this problem has no reference solution", spec.path));
+  std::string out = fmt::format("# {} reference '{}' at t = {:.17g}\nx,density,velocity,pressure\n", spec.name, ref->name, t);
+  Vec<D> x;
+  for (int k = 0; k < D; ++k) x[k] = 0.5 * (spec.lo[k] + spec.hi[k]);
+  for (int j = 0; j < points; ++j) {
+    x[0] = spec.lo[0] + (j + 0.5) * (spec.hi[0] - spec.lo[0]) / points;
+    const ReferenceState<D> s = ref->at(x);
+    out += fmt::format("{:.17g},{:.17g},{:.17g},{:.17g}\n", x[0], s.density, s.velocity[0], s.pressure);
+  }
+  write_file_atomically(file, out);
+}
+
 }  // namespace
+
+void write_reference_csv(const ProblemSpec& spec, double t, int points, const std::filesystem::path& file) {
+  switch (spec.dimension) {
+    case 1: return reference_csv<1>(spec, t, points, file);
+    case 2: return reference_csv<2>(spec, t, points, file);
+    default: return reference_csv<3>(spec, t, points, file);
+  }
+}
 
 int run_problem(const ProblemSpec& spec, const std::filesystem::path& output) {
   switch (spec.dimension) {

@@ -10,6 +10,11 @@ namespace lpm {
 // last good state kept as DIR/last_good.h5).
 int run_problem(const ProblemSpec& spec, const std::filesystem::path& output);
 
+// Writes the problem's reference solution at time t, sampled at `points` equally spaced
+// positions along x through the box centre, as CSV (x,density,velocity,pressure; velocity is
+// the x component). Throws ConfigError when the problem has no reference.
+void write_reference_csv(const ProblemSpec& spec, double t, int points, const std::filesystem::path& file);
+
 // Library versions for `lpm info` and snapshot metadata.
 std::vector<std::pair<std::string, std::string>> library_versions();
 std::string code_version();

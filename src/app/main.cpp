@@ -38,6 +38,7 @@ void print_info() {
   };
   fmt::print("\n");
   list("schemes:", lpm::scheme_method_names());
+  list("limiters:", lpm::limiter_names());
   list("integrators:", lpm::integrator_names());
   list("eos:", {"polytropic", "stiffened_gas"});
   list("geometries:", lpm::shape_kinds());
@@ -75,6 +76,15 @@ int main(int argc, char** argv) {
   check->add_option("problem", problem, "Problem file (TOML)")->required();
   check->add_option("--set", overrides, "Override a key: section.key=value (repeatable)");
 
+  auto* reference = app.add_subcommand("reference", "Write a problem's exact or fine-grid reference solution as CSV");
+  double ref_time = -1.0;
+  int ref_points = 2000;
+  reference->add_option("problem", problem, "Problem file (TOML)")->required();
+  reference->add_option("--set", overrides, "Override a key: section.key=value (repeatable)");
+  reference->add_option("--time", ref_time, "Time (default: time.end_time)");
+  reference->add_option("--points", ref_points, "Sample points along x")->check(CLI::Range(2, 100000000));
+  reference->add_option("--output", output, "CSV file")->required();
+
   app.add_subcommand("info", "Version, libraries, and the schemes, EOS, geometries and problems known");
 
   try {
@@ -90,6 +100,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     const lpm::ProblemSpec spec = lpm::read_problem(problem, overrides);
+    if (app.got_subcommand("reference")) {
+      lpm::write_reference_csv(spec, ref_time >= 0 ? ref_time : spec.time.end_time, ref_points, output);
+      return 0;
+    }
     if (app.got_subcommand("check")) {
       print_check(spec);
       return 0;

@@ -8,6 +8,10 @@
 
 namespace lpm {
 
+// What lies beyond one side of the box: the other side (periodic), a solid wall (mirror
+// particles) or vacuum (free surface, ghost particles).
+enum class BoundaryKind { Periodic, Wall, FreeSurface };
+
 template <int D>
 struct Box {
   Vec<D> lo = Vec<D>::Zero();

@@ -1,5 +1,6 @@
 #include "scheme/Sweep.hpp"
 
+#include <cmath>
 #include <stdexcept>
 #include <string>
 
@@ -10,6 +11,7 @@ SchemeMethod scheme_method_from_name(std::string_view name) {
   if (name == "upwind") return SchemeMethod::Upwind;
   if (name == "beam_warming_frozen") return SchemeMethod::BeamWarmingFrozen;
   if (name == "beam_warming") return SchemeMethod::BeamWarming;
+  if (name == "beam_warming_limited") return SchemeMethod::BeamWarmingLimited;
   throw std::invalid_argument("scheme method \"" + std::string(name) + "\" is not implemented");
 }
 
@@ -18,6 +20,23 @@ const char* scheme_method_name(SchemeMethod m) {
     case SchemeMethod::Upwind: return "upwind";
     case SchemeMethod::BeamWarmingFrozen: return "beam_warming_frozen";
     case SchemeMethod::BeamWarming: return "beam_warming";
+    case SchemeMethod::BeamWarmingLimited: return "beam_warming_limited";
+  }
+  return "?";
+}
+
+Limiter limiter_from_name(std::string_view name) {
+  if (name == "van_leer") return Limiter::VanLeer;
+  if (name == "mc") return Limiter::MC;
+  if (name == "minmod") return Limiter::Minmod;
+  throw std::invalid_argument("limiter \"" + std::string(name) + "\" is not implemented");
+}
+
+const char* limiter_name(Limiter l) {
+  switch (l) {
+    case Limiter::VanLeer: return "van_leer";
+    case Limiter::MC: return "mc";
+    case Limiter::Minmod: return "minmod";
   }
   return "?";
 }
@@ -40,12 +59,12 @@ OneSidedDerivatives derivatives(const WlsOperators<D>& left, const WlsOperators<
 }  // namespace
 
 template <int D>
-SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const AxisOperators<D>& ops, int axis,
-                    double dt, SchemeMethod method, SweepScratch& scratch) {
+SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const AxisOperators<D>& ops,
+                    const SweepFields& fields, int axis, double dt, const SweepOptions& options,
+                    SweepScratch& scratch) {
+  const SchemeMethod method = options.method;
   const std::size_t n = p.size();
-  scratch.uk.resize(n);
-  for (std::size_t i = 0; i < n; ++i) scratch.uk[i] = p.u[i][axis];
-  const std::span<const double> uk(scratch.uk), P(p.P), V(p.V);
+  const std::span<const double> uk = fields.uk, P = fields.P, V = fields.V;
   const SecondOrderTerms terms = method == SchemeMethod::Upwind          ? SecondOrderTerms::None
                                  : method == SchemeMethod::BeamWarmingFrozen ? SecondOrderTerms::Frozen
                                                                              : SecondOrderTerms::Full;
@@ -60,12 +79,22 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
   SweepCounters counters;
   for (std::size_t i = 0; i < n; ++i) {
     const Eos& eos = materials[p.material[i]];
-    const SweepState s{p.V[i], uk[i], p.P[i]};
+    const SweepState s{p.V[i], p.u[i][axis], p.P[i]};
     const SweepMaterial mat{bulk_modulus_K(eos, s.P, s.V), gamma_of(eos)};
     auto advance = [&](const SweepState& r) { return SweepState{s.V + dt * r.V, s.u + dt * r.u, s.P + dt * r.P}; };
     SweepState next;
     bool ok = false;
-    if (terms != SecondOrderTerms::None) {
+    if (method == SchemeMethod::BeamWarmingLimited) {
+      const FieldDerivatives du{derivatives(*ops.left1, *ops.right1, axis, i, uk, false),
+                                derivatives(*ops.left2, *ops.right2, axis, i, uk, true)};
+      const FieldDerivatives dP{derivatives(*ops.left1, *ops.right1, axis, i, P, false),
+                                derivatives(*ops.left2, *ops.right2, axis, i, P, true)};
+      const auto dV = derivatives(*ops.left2, *ops.right2, axis, i, V, false);
+      const double h = std::pow(p.m[i] * p.V[i], 1.0 / D);
+      next = advance(limited_rate(s, mat, du, dP, dV, dt, h, options.limiter));
+      ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
+      if (!ok) ++counters.lowered_to_first_order;
+    } else if (terms != SecondOrderTerms::None) {
       const auto du = derivatives(*ops.left2, *ops.right2, axis, i, uk, true);
       const auto dP = derivatives(*ops.left2, *ops.right2, axis, i, P, true);
       const auto dV = derivatives(*ops.left2, *ops.right2, axis, i, V, false);
@@ -95,11 +124,11 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
   return counters;
 }
 
-template SweepCounters sweep<1>(Particles<1>&, const std::vector<Eos>&, const AxisOperators<1>&, int, double,
-                                SchemeMethod, SweepScratch&);
-template SweepCounters sweep<2>(Particles<2>&, const std::vector<Eos>&, const AxisOperators<2>&, int, double,
-                                SchemeMethod, SweepScratch&);
-template SweepCounters sweep<3>(Particles<3>&, const std::vector<Eos>&, const AxisOperators<3>&, int, double,
-                                SchemeMethod, SweepScratch&);
+template SweepCounters sweep<1>(Particles<1>&, const std::vector<Eos>&, const AxisOperators<1>&,
+                                const SweepFields&, int, double, const SweepOptions&, SweepScratch&);
+template SweepCounters sweep<2>(Particles<2>&, const std::vector<Eos>&, const AxisOperators<2>&,
+                                const SweepFields&, int, double, const SweepOptions&, SweepScratch&);
+template SweepCounters sweep<3>(Particles<3>&, const std::vector<Eos>&, const AxisOperators<3>&,
+                                const SweepFields&, int, double, const SweepOptions&, SweepScratch&);
 
 }  // namespace lpm

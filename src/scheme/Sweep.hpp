@@ -15,9 +15,16 @@
 
 namespace lpm {
 
-enum class SchemeMethod { Upwind, BeamWarmingFrozen, BeamWarming };
+enum class SchemeMethod { Upwind, BeamWarmingFrozen, BeamWarming, BeamWarmingLimited };
 SchemeMethod scheme_method_from_name(std::string_view name);  // names of scheme_method_names()
 const char* scheme_method_name(SchemeMethod);
+Limiter limiter_from_name(std::string_view name);  // "van_leer", "mc", "minmod"
+const char* limiter_name(Limiter);
+
+struct SweepOptions {
+  SchemeMethod method = SchemeMethod::BeamWarming;
+  Limiter limiter = Limiter::VanLeer;
+};
 inline int spatial_order(SchemeMethod m) { return m == SchemeMethod::Upwind ? 1 : 2; }
 
 // The one-sided operators along one axis. `left2/right2` are only set for second-order methods.
@@ -34,13 +41,20 @@ struct SweepCounters {
   std::int64_t kept_old_state = 0;          // first order invalid too: state left unchanged
 };
 
+// The fields the operators are applied to: fluid values followed by the values of boundary
+// images (mirrors, ghosts), in the source order the operators were built on.
+struct SweepFields {
+  std::span<const double> uk, P, V;
+};
+
 // Scratch arrays reused between sweeps, so sweeps do not allocate.
 struct SweepScratch {
-  std::vector<double> uk, V, u, P;
+  std::vector<double> V, u, P;
 };
 
 template <int D>
-SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const AxisOperators<D>& ops, int axis,
-                    double dt, SchemeMethod method, SweepScratch& scratch);
+SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const AxisOperators<D>& ops,
+                    const SweepFields& fields, int axis, double dt, const SweepOptions& options,
+                    SweepScratch& scratch);
 
 }  // namespace lpm

@@ -14,6 +14,7 @@
 //   V_tt + V^2 P_xx = -V V_x P_x                    (V_tt = V (u_t)_x = -V (V P_x)_x)
 // We derived V_tt directly rather than updating V isentropically from P; for the frozen part
 // V follows from w0 being constant, V_t = -P_t / K.
+#include <algorithm>
 #include <cmath>
 
 namespace lpm {
@@ -36,6 +37,19 @@ struct SweepMaterial {
 
 enum class SecondOrderTerms { None, Frozen, Full };
 
+// Adds dt/2 times the terms of the second time derivative that come from the state dependence
+// of A (see the top of this file), with centred first derivatives.
+inline void add_state_dependence_terms(SweepState& r, const SweepState& s, const SweepMaterial& m,
+                                       const OneSidedDerivatives& du, const OneSidedDerivatives& dP,
+                                       const OneSidedDerivatives& dV, double dt) {
+  const double G = s.V * m.K;
+  const double ux = du.centred(), Px = dP.centred(), Vx = dV.centred();
+  const double half_dt = 0.5 * dt;
+  r.u += half_dt * s.V * m.gamma * Px * ux;
+  r.P += half_dt * (G * Vx * Px + (1.0 + m.gamma) * G * ux * ux);
+  r.V += half_dt * (-s.V * Vx * Px);
+}
+
 // Time derivatives (rates) such that state^{n+1} = state^n + dt * rate.
 // For SecondOrderTerms::None this is the first-order upwind rate (paper eqs. 3-5); otherwise it
 // includes dt/2 times the second time derivative as described above.
@@ -56,14 +70,97 @@ inline SweepState upwind_rate(const SweepState& s, const SweepMaterial& m, const
   r.u = (wp_t - wm_t) / (2.0 * a);
   r.P = 0.5 * (wp_t + wm_t);
   r.V = -r.P / m.K;  // w0 = V + P/K is carried unchanged at speed 0
-  if (terms == SecondOrderTerms::Full) {
-    const double G = s.V * m.K;
-    const double ux = du.centred(), Px = dP.centred(), Vx = dV.centred();
-    const double half_dt = 0.5 * dt;
-    r.u += half_dt * s.V * m.gamma * Px * ux;
-    r.P += half_dt * (G * Vx * Px + (1.0 + m.gamma) * G * ux * ux);
-    r.V += half_dt * (-s.V * Vx * Px);
+  if (terms == SecondOrderTerms::Full) add_state_dependence_terms(r, s, m, du, dP, dV, dt);
+  return r;
+}
+
+}  // namespace lpm
+
+namespace lpm {
+
+enum class Limiter { VanLeer, MC, Minmod };
+
+// phi(a/b) * b for a flux limiter phi, computed without dividing by b.
+inline double limited_slope(Limiter lim, double a, double b) {
+  if (a * b <= 0.0) return 0.0;
+  switch (lim) {
+    case Limiter::VanLeer: return 2.0 * a * b / (a + b);
+    case Limiter::MC: return std::copysign(std::min({2.0 * std::abs(a), 0.5 * std::abs(a + b), 2.0 * std::abs(b)}), b);
+    case Limiter::Minmod: return std::copysign(std::min(std::abs(a), std::abs(b)), b);
   }
+  return 0.0;
+}
+
+// Slopes of one characteristic at a particle, seen from its upwind side:
+//   up     first-order one-sided slope from the upwind side     (grid: Delta_{i-1/2} / h)
+//   down   first-order one-sided slope from the downwind side   (grid: Delta_{i+1/2} / h)
+//   upup   slope one spacing further upwind, 3 up - 2 (second-order upwind slope)
+//          (exact on a uniform grid: (3 f_i - 4 f_{i-1} + f_{i-2}) / 2h = (3 D_{i-1/2} - D_{i-3/2}) / 2h)
+//   curv_up, curv_down   second-order one-sided second derivatives on each side
+struct CharacteristicSlopes {
+  double up, down, upup, curv_up, curv_down;
+};
+
+// A smooth extremum: the slopes change sign but both one-sided curvatures agree in sign and
+// within a factor 2, as they do at the crest of a resolved wave and do not across a shock.
+inline bool smooth_extremum(const CharacteristicSlopes& s) {
+  if (s.up * s.down > 0.0) return false;
+  if (s.curv_up * s.curv_down <= 0.0) return false;
+  const double a = std::abs(s.curv_up), b = std::abs(s.curv_down);
+  return std::min(a, b) >= 0.5 * std::max(a, b);
+}
+
+// Flux-limited update of one characteristic with speed magnitude c, in LeVeque's form
+// (Finite Volume Methods for Hyperbolic Problems, sec. 6.12) written with particle slopes:
+//   w_t = -c up - c (1 - nu)/2 [ L(up, down) - L(upup, up) ],  nu = c dt / h,
+// with L(a, b) = phi(a/b) b. phi(theta) = theta gives Beam-Warming, phi = 1 Lax-Wendroff; a TVD
+// limiter blends them. At a smooth extremum the unlimited Beam-Warming form (phi = theta) is
+// kept, so smooth crests are not clipped to first order. Returns the rate of w (for the
+// right-going wave; the caller flips signs for the left-going one).
+inline double limited_characteristic_rate(Limiter lim, const CharacteristicSlopes& s, double c, double nu) {
+  double high;
+  if (smooth_extremum(s)) {
+    high = s.up - s.upup;
+  } else {
+    high = limited_slope(lim, s.up, s.down) - limited_slope(lim, s.upup, s.up);
+  }
+  return -c * s.up - 0.5 * c * (1.0 - nu) * high;
+}
+
+// First- and second-order one-sided derivatives of one field at a particle.
+struct FieldDerivatives {
+  OneSidedDerivatives first;   // from first-order fits (left, right)
+  OneSidedDerivatives second;  // from second-order fits (left, right, left2, right2)
+};
+
+// The limited modified Beam-Warming rate: each characteristic limited separately, plus the
+// state-dependence terms of `upwind_rate` (SecondOrderTerms::Full) at full weight. Scaling
+// those terms down where the slope ratios leave [1/2, 2] cost accuracy on smooth flow (orders
+// 1.60, 1.57, 1.42 on the pulse at t = 0.01) and gained nothing at shocks: with full weight
+// the pulse at t = 0.04 (N = 1200) overshoots the reference by 1e-3 of the jump and does not
+// undershoot. h is the local particle spacing.
+inline SweepState limited_rate(const SweepState& s, const SweepMaterial& m, const FieldDerivatives& du,
+                               const FieldDerivatives& dP, const OneSidedDerivatives& dV, double dt, double h,
+                               Limiter lim) {
+  const double a = std::sqrt(m.K);
+  const double c = s.V * a;
+  const double nu = c * dt / h;
+  // w+ = a u + P moves right: upwind side is the left.
+  const CharacteristicSlopes wp{a * du.first.left + dP.first.left, a * du.first.right + dP.first.right,
+                                3.0 * (a * du.first.left + dP.first.left) - 2.0 * (a * du.second.left + dP.second.left),
+                                a * du.second.left2 + dP.second.left2, a * du.second.right2 + dP.second.right2};
+  // w- = -a u + P moves left: upwind side is the right; slopes taken in the mirrored frame (x -> -x).
+  const CharacteristicSlopes wm{
+      -(-a * du.first.right + dP.first.right), -(-a * du.first.left + dP.first.left),
+      -(3.0 * (-a * du.first.right + dP.first.right) - 2.0 * (-a * du.second.right + dP.second.right)),
+      -a * du.second.right2 + dP.second.right2, -a * du.second.left2 + dP.second.left2};
+  const double wp_t = limited_characteristic_rate(lim, wp, c, nu);
+  const double wm_t = limited_characteristic_rate(lim, wm, c, nu);
+  SweepState r;
+  r.u = (wp_t - wm_t) / (2.0 * a);
+  r.P = 0.5 * (wp_t + wm_t);
+  r.V = -r.P / m.K;
+  add_state_dependence_terms(r, s, m, du.second, dP.second, dV, dt);
   return r;
 }
 

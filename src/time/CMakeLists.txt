@@ -1,2 +1,2 @@
 add_library(lpm_time STATIC NativeStepper.cpp)
-target_link_libraries(lpm_time PUBLIC lpm_scheme lpm_neighbors)
+target_link_libraries(lpm_time PUBLIC lpm_scheme lpm_neighbors lpm_boundary)

@@ -7,8 +7,29 @@
 namespace lpm {
 
 template <int D>
-NativeStepper<D>::NativeStepper(const Box<D>& box, std::vector<Eos> materials, const NativeOptions& options)
-    : box_(box), materials_(std::move(materials)), options_(options) {}
+NativeStepper<D>::NativeStepper(const Box<D>& box, const BoundaryKinds<D>& boundary, std::vector<Eos> materials,
+                                const NativeOptions& options)
+    : box_(box), boundary_(boundary), materials_(std::move(materials)), options_(options) {
+  for (const auto& sides : boundary_)
+    for (BoundaryKind k : sides) has_images_ = has_images_ || k != BoundaryKind::Periodic;
+}
+
+template <int D>
+void NativeStepper<D>::extend_fields(const Particles<D>& p, int axis) {
+  const std::size_t n = p.size(), m = sources_.size();
+  uk_.resize(m);
+  P_.resize(m);
+  V_.resize(m);
+  for (std::size_t i = 0; i < n; ++i) uk_[i] = p.u[i][axis];
+  if (!has_images_) {
+    std::copy(p.P.begin(), p.P.end(), P_.begin());
+    std::copy(p.V.begin(), p.V.end(), V_.begin());
+    return;
+  }
+  extend_velocity<D>(images_, std::span<const double>(uk_.data(), n), axis, uk_);
+  extend_pressure<D>(images_, p.P, options_.vacuum_pressure, P_);
+  extend_scalar<D>(images_, p.V, V_);
+}
 
 template <int D>
 void NativeStepper<D>::prepare(const Particles<D>& p) {
@@ -19,8 +40,15 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   double radius = options_.support * h_max;
   for (int k = 0; k < D; ++k)
     if (box_.periodic[k]) radius = std::min(radius, 0.499 * (box_.hi[k] - box_.lo[k]));
-  const std::span<const Vec<D>> x(p.x);
-  const NeighborList nl = find_neighbors<D>(x, box_, radius, options_.search);
+  if (has_images_) {
+    build_images<D>(p, box_, boundary_, radius, images_);
+    source_positions<D>(p.x, images_, sources_);
+  } else {
+    sources_ = p.x;
+  }
+  counters_.boundary_images = static_cast<std::int64_t>(images_.size());
+  const std::span<const Vec<D>> x(sources_);
+  const NeighborList nl = find_neighbors<D>(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true);
 
   l_min_ = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -78,7 +106,9 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
       ops.left2 = &second_[axis][0];
       ops.right2 = &second_[axis][1];
     }
-    const SweepCounters c = sweep<D>(p, materials_, ops, axis, frac * dt, options_.method, scratch_);
+    extend_fields(p, axis);
+    const SweepCounters c = sweep<D>(p, materials_, ops, SweepFields{uk_, P_, V_}, axis, frac * dt,
+                                     SweepOptions{options_.method, options_.limiter}, scratch_);
     counters_.lowered_to_first_order += c.lowered_to_first_order;
     counters_.kept_old_state += c.kept_old_state;
     ++counters_.sweeps;

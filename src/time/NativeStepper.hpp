@@ -7,6 +7,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "boundary/Images.hpp"
 #include "eos/Eos.hpp"
 #include "geometry/Box.hpp"
 #include "neighbors/NeighborSearch.hpp"
@@ -18,10 +19,12 @@ namespace lpm {
 
 struct NativeOptions {
   SchemeMethod method = SchemeMethod::BeamWarming;
+  Limiter limiter = Limiter::VanLeer;
   SearchMethod search = SearchMethod::Automatic;
   WeightKind weight = WeightKind::uniform;
   double support = 3.1;  // neighbour radius in units of the largest local spacing
   bool alternate_sweeps = true;
+  double vacuum_pressure = 0.0;  // pressure of free-surface ghosts
 };
 
 struct StepCounters {
@@ -30,13 +33,15 @@ struct StepCounters {
   std::int64_t lowered_to_first_order = 0;
   std::int64_t kept_old_state = 0;
   std::int64_t operator_builds = 0;
+  std::int64_t boundary_images = 0;  // images (mirrors + ghosts) at the last prepare()
   std::array<std::int64_t, 5> order_used{};  // histogram of WLS orders actually used (0..4)
 };
 
 template <int D>
 class NativeStepper {
  public:
-  NativeStepper(const Box<D>& box, std::vector<Eos> materials, const NativeOptions& options);
+  NativeStepper(const Box<D>& box, const BoundaryKinds<D>& boundary, std::vector<Eos> materials,
+                const NativeOptions& options);
 
   // Builds neighbour lists and operators at the current positions; call before each step.
   void prepare(const Particles<D>& p);
@@ -48,13 +53,20 @@ class NativeStepper {
   const StepCounters& counters() const { return counters_; }
 
  private:
+  void extend_fields(const Particles<D>& p, int axis);
+
   Box<D> box_;
+  BoundaryKinds<D> boundary_;
+  bool has_images_ = false;
   std::vector<Eos> materials_;
   NativeOptions options_;
   StepCounters counters_;
   std::array<std::array<WlsOperators<D>, 2>, D> first_{};   // [axis][side: 0 left, 1 right]
   std::array<std::array<WlsOperators<D>, 2>, D> second_{};
   SweepScratch scratch_;
+  BoundaryImages<D> images_;
+  std::vector<Vec<D>> sources_;           // fluid positions followed by image positions
+  std::vector<double> uk_, P_, V_;        // fields over the sources
   std::vector<Vec<D>> u_old_;
   double l_min_ = 0.0;
 };

@@ -19,6 +19,9 @@
 //
 // Building is parallel-ready: build_operators over disjoint query ranges shares nothing mutable
 // (each call owns its workspace and output); concatenate the pieces with append_rows.
+// Allocation: the fit itself allocates nothing (Fit.hpp); the outputs are reserved for the target
+// stencil size and grow geometrically only when ties or growth exceed it, and the candidate
+// scratch grows only when a neighbour list is longer than every earlier one.
 #include <array>
 #include <cassert>
 #include <cstdint>

@@ -48,7 +48,7 @@ double pulse_error(const std::string& method, int n, const ReferenceSolution<1>&
   NativeOptions opt;
   opt.method = scheme_method_from_name(method);
   opt.support = spec.scheme.support;
-  NativeStepper<1> stepper(scene.box, scene.materials, opt);
+  NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, opt);
   Particles<1>& p = scene.particles;
   double t = 0.0;
   while (t < spec.time.end_time) {

@@ -26,7 +26,11 @@ const std::vector<std::string>& initial_kind_names() {
   return v;
 }
 const std::vector<std::string>& scheme_method_names() {
-  static const std::vector<std::string> v{"upwind", "beam_warming", "beam_warming_frozen"};
+  static const std::vector<std::string> v{"upwind", "beam_warming", "beam_warming_frozen", "beam_warming_limited"};
+  return v;
+}
+const std::vector<std::string>& limiter_names() {
+  static const std::vector<std::string> v{"van_leer", "mc", "minmod"};
   return v;
 }
 const std::vector<std::string>& integrator_names() {
@@ -189,6 +193,7 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
     reader.record(bnd.key_path(key), fmt::format("[\"{}\", \"{}\"]", sides[0], sides[1]), doc, false);
   }
 
+  p.vacuum_pressure = bnd.number("vacuum_pressure", 0.0, "Pressure of the ghost particles at free surfaces.");
   const Section part = root.required_table("particles");
   p.particles.spacing = part.number("spacing", "Lattice spacing h (nearest-neighbour distance).");
   part.require(p.particles.spacing > 0, "spacing", fmt::format("must be > 0, got {}", p.particles.spacing));
@@ -215,8 +220,13 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
     p.fluids.push_back(std::move(fs));
   }
 
+  for (const auto& f : p.fluids)
+    bnd.require(p.vacuum_pressure >= pressure_floor(f.eos), "vacuum_pressure",
+                fmt::format("must not be below the pressure floor {} of fluid \"{}\"", pressure_floor(f.eos), f.name));
+
   const Section sch = root.required_table("scheme");
   p.scheme.method = sch.choice("method", scheme_method_names(), "Spatial/temporal scheme.");
+  p.scheme.limiter = sch.choice("limiter", limiter_names(), "van_leer", "Flux limiter of beam_warming_limited.");
   p.scheme.neighbor_search = sch.choice("neighbor_search", kSearch, "automatic", "Neighbour search structure.");
   p.scheme.wls_weight = sch.choice("wls_weight", kWeights, "uniform", "Weight of the WLS fits.");
   p.scheme.support = sch.number("support", dim == 1 ? 3.1 : 2.6, "Neighbour search radius in units of spacing.");
@@ -235,7 +245,7 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.time.alternate_sweeps = tim.boolean("alternate_sweeps", true, "Alternate the Strang sweep order between steps.");
 
   const Section out = root.table("output");
-  p.output.directory = out.string("directory", "output/" + p.name, "Output directory.");
+  p.output.directory = out.string("directory", fmt::format("output/{}", p.name), "Output directory.");
   auto times = out.optional_numbers("times", "Snapshot times.");
   auto interval = out.optional_number("interval", "Snapshot interval (alternative to times).");
   if (times && interval) out.fail("interval", "give either times or interval, not both");

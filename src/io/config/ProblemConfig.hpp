@@ -7,11 +7,11 @@
 #include <vector>
 
 #include "eos/Eos.hpp"
+#include "geometry/Box.hpp"
 #include "io/config/Reader.hpp"
 
 namespace lpm {
 
-enum class BoundaryKind { Periodic, Wall, FreeSurface };
 const char* boundary_kind_name(BoundaryKind);
 const std::vector<std::string>& boundary_kind_names();
 
@@ -59,12 +59,14 @@ struct ParticleSpec {
 };
 
 struct SchemeSpec {
-  std::string method;    // upwind, beam_warming, beam_warming_frozen
+  std::string method;    // upwind, beam_warming, beam_warming_frozen, beam_warming_limited
+  std::string limiter;   // van_leer, mc, minmod
   std::string neighbor_search;  // automatic, cell_list, kd_tree
   std::string wls_weight;
   double support = 0.0;  // neighbour search radius in units of spacing
 };
 const std::vector<std::string>& scheme_method_names();
+const std::vector<std::string>& limiter_names();
 
 struct TimeSpec {
   std::string integrator;  // native
@@ -96,6 +98,7 @@ struct ProblemSpec {
   int dimension = 1;
   std::vector<double> lo, hi;
   std::array<std::array<BoundaryKind, 2>, 3> boundary{};
+  double vacuum_pressure = 0.0;
   ParticleSpec particles;
   std::vector<FluidSpec> fluids;
   SchemeSpec scheme;

@@ -1,0 +1,1 @@
+lpm_add_test(test_boundary SOURCES test_boundary.cpp LIBS lpm_boundary)
