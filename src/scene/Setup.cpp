@@ -72,16 +72,32 @@ Scene<D> build_scene(const ProblemSpec& spec) {
   for (std::size_t f = 0; f < spec.fluids.size(); ++f) {
     const FluidSpec& fs = spec.fluids[f];
     const LatticeKind lattice = lattice_kind_from_name(fs.lattice).value();
-    auto points = lattice_points<D>(lattice, fs.spacing, make_shape<D>(fs.geometry));
-    if (spec.particles.perturbation > 0) {
-      perturb<D>(points, fs.spacing,
-                 Perturbation{spec.particles.perturbation, static_cast<std::uint64_t>(spec.particles.seed + f)});
-    }
-    scene.materials.push_back(fs.eos);
-    const Eos eos = fs.eos;
+    const Shape<D> shape = make_shape<D>(fs.geometry);
     const InitialSpec in = fs.initial;
-    fill_particles<D>(scene.particles, points, cell_volume(lattice, fs.spacing),
-                      [&](const Vec<D>& x) { return initial_state<D>(in, eos, x); }, static_cast<int>(f));
+    const Eos eos = fs.eos;
+    scene.materials.push_back(eos);
+    // A Riemann problem with equal masses is two lattices: spacing h left of the discontinuity,
+    // h (rho_L/rho_R)^(1/D) right of it. Both are centred in the shape's box, so the
+    // discontinuity falls on a cell face of both when it does for one (e.g. at the box centre).
+    struct Part {
+      double spacing;
+      int side;  // -1: x_axis < position, +1: x_axis >= position, 0: all
+    };
+    std::vector<Part> parts{{fs.spacing, 0}};
+    if (in.kind == "riemann" && in.equal_mass)
+      parts = {{fs.spacing, -1}, {fs.spacing * std::pow(in.state.density / in.right.density, 1.0 / D), +1}};
+    for (const Part& part : parts) {
+      auto points = lattice_points<D>(lattice, part.spacing, shape);
+      if (part.side != 0) {
+        std::erase_if(points, [&](const Vec<D>& x) { return (x[in.axis] >= in.position) != (part.side > 0); });
+      }
+      if (spec.particles.perturbation > 0) {
+        perturb<D>(points, part.spacing,
+                   Perturbation{spec.particles.perturbation, static_cast<std::uint64_t>(spec.particles.seed + f)});
+      }
+      fill_particles<D>(scene.particles, points, cell_volume(lattice, part.spacing),
+                        [&](const Vec<D>& x) { return initial_state<D>(in, eos, x); }, static_cast<int>(f));
+    }
   }
   for (std::size_t i = 0; i < scene.particles.size(); ++i) {
     const Eos& eos = scene.materials[scene.particles.material[i]];

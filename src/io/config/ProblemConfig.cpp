@@ -133,6 +133,8 @@ InitialSpec read_initial(const Section& s, int dim, const Eos& eos) {
     in.position = s.number("position", 0.0, "Position of the discontinuity along axis.");
     in.axis = static_cast<int>(s.integer("axis", 0, "Axis normal to the discontinuity (0 = x)."));
     s.require(in.axis >= 0 && in.axis < dim, "axis", fmt::format("must be in [0, {}]", dim - 1));
+    in.equal_mass = s.boolean("equal_mass", true,
+                              "Right-side spacing h (rho_left/rho_right)^(1/D), so all particles have equal mass.");
   } else if (in.kind == "sound_wave") {
     in.state = read_state(s, dim, eos);
     in.amplitude = s.number("amplitude", "Relative density amplitude of the right-going wave.");

@@ -39,6 +39,7 @@ struct InitialSpec {
   double width = 0.0;      // gaussian_pulse: exponent coefficient a in exp(-a |x - c|^2)
   std::vector<double> center;  // gaussian_pulse
   double wavelength = 0.0;     // sound_wave
+  bool equal_mass = true;      // riemann: right side's spacing scaled so particle masses match
 };
 const std::vector<std::string>& initial_kind_names();
 
