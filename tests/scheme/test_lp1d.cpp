@@ -5,7 +5,10 @@
 #include <cmath>
 #include <map>
 
+#include <fmt/format.h>
+
 #include "reference/ErrorNorms.hpp"
+#include "reference/GridSolver.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
 #include "time/NativeStepper.hpp"
@@ -40,13 +43,16 @@ grid_cells = 9600
 )";
 
 // L1 (volume mean) of P at t_end for N particles.
-double pulse_error(const std::string& method, int n, const ReferenceSolution<1>& ref, std::int64_t* fallbacks = nullptr) {
-  const ProblemSpec spec = read_problem_text("pulse.toml", kPulse,
-                                             {"particles.spacing=" + std::to_string(3.0 / n), "scheme.method=" + method});
+double pulse_error(const std::string& method, int n, const ReferenceSolution<1>& ref, std::int64_t* fallbacks = nullptr,
+                   double t_end = 0.01, Particles<1>* final_state = nullptr) {
+  const ProblemSpec spec = read_problem_text(
+      "pulse.toml", kPulse,
+      {"particles.spacing=" + std::to_string(3.0 / n), "scheme.method=" + method, fmt::format("time.end_time={}", t_end)});
   Scene<1> scene = build_scene<1>(spec);
   REQUIRE(scene.particles.size() == static_cast<std::size_t>(n));
   NativeOptions opt;
   opt.method = scheme_method_from_name(method);
+  opt.limiter = limiter_from_name(spec.scheme.limiter);
   opt.support = spec.scheme.support;
   NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, opt);
   Particles<1>& p = scene.particles;
@@ -64,7 +70,28 @@ double pulse_error(const std::string& method, int n, const ReferenceSolution<1>&
     w[i] = p.m[i] * p.V[i];
     exact[i] = ref.at(p.x[i]).pressure;
   }
+  if (final_state) *final_state = p;
   return error_norms(std::span<const double>(p.P), exact, w).L1;
+}
+
+// L1 of P of the second-order grid solver (PLM-MC, HLLC, SSP-RK3) with `cells` cells, the
+// comparison the issue sets, against the same reference.
+double grid_error(int cells, double t_end, const ReferenceSolution<1>& ref) {
+  GridSolverOptions o;
+  o.cells = cells;
+  o.x_lo = -1.5;
+  o.x_hi = 1.5;
+  o.left = o.right = GridSolverOptions::Boundary::Periodic;
+  const GridSolution g = solve_on_grid(o, RiemannMaterial{5.0 / 3.0, 0.0},
+                                       [](double x) { return PrimitiveState{0.01, 0.0, 5.0 + 2.0 * std::exp(-100 * x * x)}; },
+                                       t_end);
+  double sum = 0.0;
+  for (std::size_t j = 0; j < g.x.size(); ++j) {
+    Vec<1> x;
+    x[0] = g.x[j];
+    sum += std::abs(g.p[j] - ref.at(x).pressure);
+  }
+  return sum / static_cast<double>(g.x.size());
 }
 
 }  // namespace
@@ -98,4 +125,50 @@ TEST_CASE("Gaussian pulse at t = 0.01: orders of upwind, frozen-A and corrected 
   }
   const double frozen = pulse_error("beam_warming_frozen", 1200, *ref);
   CHECK(frozen > 1.5 * err["beam_warming"].back());
+}
+
+TEST_CASE("limited Beam-Warming: second order on the smooth pulse, at most 2x the grid code's error", "[scheme][lp1d]") {
+  const ProblemSpec spec = read_problem_text("pulse.toml", kPulse, {});
+  const auto ref = make_reference<1>(spec, 0.01);
+  REQUIRE(ref);
+  std::vector<double> err;
+  for (int n : {300, 600, 1200}) err.push_back(pulse_error("beam_warming_limited", n, *ref));
+  for (std::size_t k = 1; k < err.size(); ++k) {
+    const double order = std::log2(err[k - 1] / err[k]);
+    INFO("limited order " << order << " at N = " << (300 << k));
+    CHECK(order >= 1.7);  // the issue's bound: a limiter that clips smooth crests falls to ~1.4
+  }
+  const double grid = grid_error(1200, 0.01, *ref);
+  INFO("LP limited " << err.back() << ", grid " << grid);
+  CHECK(err.back() <= 2.0 * grid);
+}
+
+TEST_CASE("limited Beam-Warming with shocks (t = 0.04): within 1.5x the grid code, no oscillations", "[scheme][lp1d][slow]") {
+  const ProblemSpec spec = read_problem_text("pulse.toml", kPulse, {"time.end_time=0.04"});
+  const auto ref = make_reference<1>(spec, 0.04);
+  REQUIRE(ref);
+  Particles<1> p;
+  const double lp = pulse_error("beam_warming_limited", 1200, *ref, nullptr, 0.04, &p);
+  const double grid = grid_error(1200, 0.04, *ref);
+  INFO("LP limited " << lp << ", grid " << grid);
+  CHECK(lp <= 1.5 * grid);
+  // New extrema: P may exceed the reference's range over +-5 particle spacings by at most 1 %
+  // of the pulse's jump (2.0); the unlimited scheme overshoots by 10 % and undershoots by 17 %.
+  double worst = 0.0;
+  const double h = 3.0 / 1200;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    double lo = 1e300, hi = -1e300;
+    for (int k = -5; k <= 5; ++k) {
+      Vec<1> x = p.x[i];
+      x[0] += k * h;
+      if (x[0] < -1.5) x[0] += 3.0;
+      if (x[0] >= 1.5) x[0] -= 3.0;
+      const double pr = ref->at(x).pressure;
+      lo = std::min(lo, pr);
+      hi = std::max(hi, pr);
+    }
+    worst = std::max({worst, p.P[i] - hi, lo - p.P[i]});
+  }
+  INFO("largest new extremum " << worst);
+  CHECK(worst <= 0.02);
 }
