@@ -25,10 +25,12 @@ cmake --build "$build" -j "$(nproc)"
 
 case "$what" in
   example)
-    "$build/src/app/lpm" run problems/gaussian_pulse_1d.toml --output output/gaussian_pulse_1d
-    /usr/bin/python3 scripts/plot_snapshot.py output/gaussian_pulse_1d --field pressure \
-      --output output/gaussian_pulse_1d/pressure.png
-    echo "wrote output/gaussian_pulse_1d/ (snapshots, snapshots.xmf, summary.json, pressure.png)"
+    out=output/gaussian_pulse_1d
+    "$build/src/app/lpm" run problems/gaussian_pulse_1d.toml --output "$out"
+    "$build/src/app/lpm" reference problems/gaussian_pulse_1d.toml --output "$out/reference.csv"
+    /usr/bin/python3 scripts/plot_snapshot.py "$out" --field pressure --reference "$out/reference.csv" \
+      --output "$out/pressure.png"
+    echo "wrote $out/ (snapshots, snapshots.xmf, summary.json, reference.csv, pressure.png)"
     ;;
   test)
     ctest --test-dir "$build" -LE slow --output-on-failure -j "$(nproc)"

@@ -87,9 +87,9 @@ def run_lpm(lpm, problem_path, sets, run_dir):
     """One `lpm run`; its output goes to run_dir/lpm.log. Returns (exit code, summary dict or None,
     the last line lpm printed)."""
     run_dir.mkdir(parents=True, exist_ok=True)
-    stale = run_dir / "summary.json"
-    if stale.exists():
-        stale.unlink()
+    summary_path = run_dir / "summary.json"
+    if summary_path.exists():
+        summary_path.unlink()
     command = [str(lpm), "run", str(problem_path), "--output", str(run_dir)]
     for item in sets:
         command += ["--set", item]
@@ -100,7 +100,7 @@ def run_lpm(lpm, problem_path, sets, run_dir):
         code = subprocess.run(command, stdout=log, stderr=subprocess.STDOUT).returncode
     last_line = ([""] + [line for line in log_path.read_text().splitlines() if line.strip()])[-1]
     try:
-        with open(stale) as f:
+        with open(summary_path) as f:
             return code, json.load(f), last_line
     except (OSError, ValueError):
         return code, None, last_line

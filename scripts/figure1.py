@@ -114,7 +114,7 @@ def main(argv=None):
         try:
             x_ref, p_ref = write_reference(args.lpm, args.problem, time, args.reference_points,
                                            args.output_dir / f"reference_t{time:g}.csv")
-            ax.plot(x_ref, p_ref, "-", color="black", linewidth=1.6, label="reference")
+            ax.plot(x_ref, p_ref, "-", color="black", linewidth=1.0, label="reference", zorder=3)
         except (RuntimeError, OSError, ValueError) as error:
             print(f"figure1: {error}", file=sys.stderr)
             failed.append(f"reference t={time:g}")

@@ -10,7 +10,7 @@
     is the mean spacing and z0 is the particle z nearest --slice-at (default: the middle of the
     z range), so on a lattice the slice is exactly one layer.
 --profile plots the 1D-style profile in any dimension (all particles against the axis).
---reference overlays a CSV of x,value (a header line is allowed) on a profile.
+--reference overlays a CSV of x,value (or `lpm reference` output: the field's column) on a profile.
 A directory means its latest snapshot. Fields are the datasets under /particles, plus
 velocity_x, velocity_y, velocity_z and velocity (the magnitude).
 """
@@ -49,12 +49,21 @@ def mean_spacing(coordinates):
     return float(np.prod(extent) / max(len(coordinates), 1)) ** (1.0 / coordinates.shape[1])
 
 
-def read_reference(path):
+def read_reference(path, field):
+    """x and values from a CSV: two columns x,value, or a header naming columns (as written by
+    `lpm reference`: x,density,velocity,pressure), from which the plotted field's column is taken.
+    Lines starting with '#' are comments."""
     with open(path) as f:
-        first = f.readline()
-    has_header = any(c.isalpha() and c not in "eE" for c in first)
-    data = np.loadtxt(path, delimiter=",", skiprows=1 if has_header else 0, ndmin=2)
-    return data[:, 0], data[:, 1]
+        lines = [l for l in f if not l.startswith("#")]
+    header = lines[0].strip().split(",")
+    has_header = any(c.isalpha() and c not in "eE" for c in lines[0])
+    data = np.loadtxt(lines[1:] if has_header else lines, delimiter=",", ndmin=2)
+    column = 1
+    if has_header and field in header:
+        column = header.index(field)
+    elif has_header and field.startswith("velocity") and "velocity" in header:
+        column = header.index("velocity")
+    return data[:, 0], data[:, column]
 
 
 def plot_profile(ax, snap, values, args):
@@ -63,7 +72,7 @@ def plot_profile(ax, snap, values, args):
         raise ValueError(f"axis {args.axis} does not exist in a {snap.dimension}D snapshot")
     ax.plot(snap["position"][:, axis], values, "o", markersize=3, label=f"lpm ({len(values)} particles)")
     if args.reference:
-        x, value = read_reference(args.reference)
+        x, value = read_reference(args.reference, args.field)
         ax.plot(x, value, "-", color="black", linewidth=1, label="reference")
         ax.legend()
     ax.set_xlabel(args.axis)

@@ -181,9 +181,12 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
                    format_eta(elapsed * (t_end - t) / std::max(t, 1e-300)).c_str());
     }
   }
-  const double wall = seconds_since(t_start);
-
   if (!failure.empty() && step > 0) write(last_good, t, step - 1, dir / "last_good.h5");
+  const auto t_errors = Clock::now();
+  std::string reference_name;
+  JsonValue errors = failure.empty() ? error_json<D>(spec, p, t, reference_name) : JsonValue();
+  const double t_reference = seconds_since(t_errors);
+  const double wall = seconds_since(t_start);
 
   const StepCounters& c = stepper.counters();
   JsonValue summary = JsonValue::object();
@@ -213,9 +216,9 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   timings["neighbors_and_operators"] = t_prepare;
   timings["sweeps"] = t_step;
   timings["output"] = t_output;
+  timings["reference_and_errors"] = t_reference;
   summary["timings"] = timings;
-  std::string reference_name;
-  summary["errors"] = failure.empty() ? error_json<D>(spec, p, t, reference_name) : JsonValue();
+  summary["errors"] = errors;
   summary["reference"] = reference_name.empty() ? JsonValue() : JsonValue(reference_name);
   write_json_file(dir / "summary.json", summary);
 

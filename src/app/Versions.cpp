@@ -23,6 +23,9 @@ std::vector<std::pair<std::string, std::string>> library_versions() {
       {"cli11", CLI11_VERSION},
       {"nanoflann", fmt::format("{}.{}.{}", NANOFLANN_VERSION >> 8, (NANOFLANN_VERSION >> 4) & 0xf, NANOFLANN_VERSION & 0xf)},
       {"fmt", fmt::format("{}.{}.{}", FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100)},
+#ifdef LPM_KLU_VERSION
+      {"suitesparse_klu", LPM_KLU_VERSION},
+#endif
   };
 }
 

@@ -38,9 +38,9 @@ check(all(r["status"] == "ok" and r["field"] == "pressure" and r["norm"] == "L1"
 check(all(abs(float(r["spacing"]) - 1.0 / int(r["particles"])) < 1e-15 for r in rows),
       "spacing = domain length 1 / N")
 
-# Thresholds: on the smooth linear wave the second-order scheme measures about 2 and upwind about
-# 1 (with pre-asymptotic drift at these coarse N); 1.8 and 0.8 leave room for that but fail a
-# scheme that lost an order.
+# Thresholds: on the smooth linear wave beam_warming measures 2.007 and 2.005 and upwind 0.964 and
+# 0.983 (still approaching 1 at these coarse N); 1.8 and 0.8 leave room for that drift but fail a
+# scheme that lost an order (a 1.5x larger finest beam_warming error gives 1.42 and fails).
 minimum_order = {"upwind": 0.8, "beam_warming": 1.8}
 for method, minimum in minimum_order.items():
     ladder = [r for r in rows if r["method"] == method]
