@@ -88,6 +88,7 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
         if (scene.boundary[k][s] == BoundaryKind::FreeSurface)
           throw ConfigError(fmt::format("{}: boundary.{}: free surfaces are implemented in 1D only so far", spec.path,
                                         "xyz"[k]));
+  make_reference<D>(spec, 0.0);  // a reference the problem cannot have is bad input: fail before any output
   Particles<D>& p = scene.particles;
   const std::size_t n = p.size();
   if (n == 0) throw ConfigError(fmt::format("{}: the fluid objects contain no particles", spec.path));

@@ -56,6 +56,11 @@ with tempfile.TemporaryDirectory() as tmp:
     check(before == after, "a rejected run leaves earlier output untouched")
     r = run("run", uniform, "--output", out, "--set", "time.cfl=abc")
     check(r.returncode == 2 and "--set time.cfl=abc" in r.stderr, "bad --set exits 2 and names the override")
+    pulse = os.path.join(root, "problems", "gaussian_pulse_1d.toml")
+    r = run("run", pulse, "--output", out, "--set", "reference.kind=exact")
+    check(r.returncode == 2 and "has no exact solution" in r.stderr, f"impossible reference exits 2: {r.stderr}")
+    check(before == {f: os.path.getmtime(os.path.join(out, f)) for f in os.listdir(out)},
+          "an impossible reference leaves earlier output untouched")
     r = run("run", os.path.join(tmp, "missing.toml"))
     check(r.returncode == 2 and "cannot open" in r.stderr, "missing file exits 2")
     r = run("run")
