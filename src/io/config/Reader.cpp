@@ -289,7 +289,7 @@ std::vector<std::string> Section::strings(const std::string& key, const std::vec
                                           const std::string& doc) const {
   const toml::node* n = get(key);
   if (!n) {
-    r_->record(key_path(key), "[" + join(fallback) + "]", doc, true);
+    r_->record(key_path(key), fmt::format("[{}]", join(fallback)), doc, true);
     return fallback;
   }
   std::vector<std::string> out;
