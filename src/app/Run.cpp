@@ -85,9 +85,9 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   if (D > 1)
     for (int k = 0; k < D; ++k)
       for (int s = 0; s < 2; ++s)
-        if (scene.boundary[k][s] == BoundaryKind::FreeSurface)
-          throw ConfigError(fmt::format("{}: boundary.{}: free surfaces are implemented in 1D only so far", spec.path,
-                                        "xyz"[k]));
+        if (scene.boundary[k][s] == BoundaryKind::FreeSurface || scene.boundary[k][s] == BoundaryKind::Outflow)
+          throw ConfigError(fmt::format("{}: boundary.{}: \"{}\" sides are implemented in 1D only so far", spec.path,
+                                        "xyz"[k], boundary_kind_name(scene.boundary[k][s])));
   make_reference<D>(spec, 0.0);  // a reference the problem cannot have is bad input: fail before any output
   Particles<D>& p = scene.particles;
   const std::size_t n = p.size();

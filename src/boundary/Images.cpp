@@ -88,7 +88,7 @@ Outermost outermost_particles(const std::vector<Vec<1>>& x, int side) {
   return o;
 }
 
-void add_ghosts(const Particles<1>& fluid, int side, double depth, GhostVelocity ghost_velocity,
+void add_ghosts(const Particles<1>& fluid, int side, double depth, GhostVelocity ghost_velocity, ImageKind kind,
                 WlsWorkspace<1>& workspace, BoundaryImages<1>& im) {
   const Outermost out = outermost_particles(fluid.x, side);
   const std::size_t s0 = out.index[0];
@@ -118,7 +118,7 @@ void add_ghosts(const Particles<1>& fluid, int side, double depth, GhostVelocity
       im.velocity_fluid.push_back(static_cast<Index>(out.index[j]));
       im.velocity_weights.push_back(weights[j]);
     }
-    push_image(im, xg, s0, ImageKind::Ghost, 0);
+    push_image(im, xg, s0, kind, 0);
   }
 }
 
@@ -146,12 +146,12 @@ void build_images(const Particles<D>& fluid, const Box<D>& box,
         throw std::invalid_argument("build_images: axis " + std::to_string(k) +
                                     " is periodic in the box but has a wall or free side");
       any_wall |= kinds[k][s] == BoundaryKind::Wall;
-      any_free |= kinds[k][s] == BoundaryKind::FreeSurface;
+      any_free |= kinds[k][s] == BoundaryKind::FreeSurface || kinds[k][s] == BoundaryKind::Outflow;
     }
   if (!any_wall && !any_free) return;
   if (!(depth > 0.0)) throw std::invalid_argument("build_images: depth must be > 0");
   if constexpr (D > 1) {
-    if (any_free) throw std::invalid_argument("build_images: free surfaces are implemented in 1D only");
+    if (any_free) throw std::invalid_argument("build_images: free and outflow sides are implemented in 1D only");
   }
   if (fluid.size() == 0) return;
   if (any_wall) add_mirrors<D>(fluid, box, kinds, depth, images);
@@ -159,8 +159,9 @@ void build_images(const Particles<D>& fluid, const Box<D>& box,
     if (any_free) {
       WlsWorkspace<1> workspace;
       for (int s = 0; s < 2; ++s)
-        if (kinds[0][s] == BoundaryKind::FreeSurface)
-          add_ghosts(fluid, s == 0 ? -1 : +1, depth, ghost_velocity, workspace, images);
+        if (kinds[0][s] == BoundaryKind::FreeSurface || kinds[0][s] == BoundaryKind::Outflow)
+          add_ghosts(fluid, s == 0 ? -1 : +1, depth, ghost_velocity,
+                     kinds[0][s] == BoundaryKind::Outflow ? ImageKind::Outflow : ImageKind::Ghost, workspace, images);
     }
   }
 }
@@ -195,7 +196,7 @@ void extend_pressure(const BoundaryImages<D>& images, std::span<const double> fl
   std::copy(fluid.begin(), fluid.end(), out.begin());
   const std::size_t n = fluid.size();
   for (std::size_t i = 0; i < images.size(); ++i)
-    out[n + i] = images.kind[i] == ImageKind::Mirror ? fluid[images.source[i]] : p_vacuum;
+    out[n + i] = images.kind[i] == ImageKind::Ghost ? p_vacuum : fluid[images.source[i]];
 }
 
 template <int D>

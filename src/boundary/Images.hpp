@@ -18,6 +18,10 @@
 // s, 2s, ..., K s with K = max(1, floor(depth / s)). Ghosts carry P = P_vacuum, the outermost
 // particle's V, and a velocity interpolated from the fluid (GhostVelocity).
 //
+// Outflow sides (1D only so far) get ghosts placed in the same way, of kind Outflow, that copy the
+// outermost particle's P and V and take its velocity like vacuum ghosts: a zero-gradient
+// (transmissive) condition.
+//
 // Pass the neighbour search radius as depth: every fluid particle then finds all the mirrors and
 // ghosts within its radius that an unbounded set of images would give it.
 #include <array>
@@ -32,7 +36,7 @@
 
 namespace lpm {
 
-enum class ImageKind : std::uint8_t { Mirror, Ghost };
+enum class ImageKind : std::uint8_t { Mirror, Ghost, Outflow };
 
 // How a ghost's velocity comes from the fluid.
 //   Source: the outermost particle's velocity (WLS interpolation of degree 0). Bounded by the

@@ -9,8 +9,9 @@
 namespace lpm {
 
 // What lies beyond one side of the box: the other side (periodic), a solid wall (mirror
-// particles) or vacuum (free surface, ghost particles).
-enum class BoundaryKind { Periodic, Wall, FreeSurface };
+// particles), vacuum (free surface, ghost particles) or more of the same fluid (outflow:
+// ghosts that copy the outermost particle's state, a zero-gradient condition).
+enum class BoundaryKind { Periodic, Wall, FreeSurface, Outflow };
 
 template <int D>
 struct Box {

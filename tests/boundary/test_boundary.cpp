@@ -212,6 +212,36 @@ TEST_CASE("ghosts in 1D continue the chain at the outermost spacing and fill dep
   CHECK(build_images<1>(p, unit_box<1>(), kinds, 0.05).size() == 1);
 }
 
+TEST_CASE("outflow sides: ghosts placed like vacuum ghosts, copying the outermost state", "[boundary]") {
+  std::vector<double> xs;
+  for (int i = 0; i < 10; ++i) xs.push_back(0.05 + 0.1 * i);
+  Particles<1> p = chain(xs);
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    p.u[i][0] = 1.0 + p.x[i][0];
+    p.P[i] = 3.0 + p.x[i][0];
+  }
+  const BoundaryKinds<1> kinds{{{BoundaryKind::Outflow, BoundaryKind::FreeSurface}}};
+  const auto im = build_images<1>(p, unit_box<1>(), kinds, 0.25);
+  REQUIRE(im.size() == 4);  // two on each side, low side first
+  const std::size_t n = p.size();
+  std::vector<double> P(n + im.size()), V(n + im.size()), u(n + im.size());
+  extend_pressure<1>(im, p.P, 0.0, P);
+  extend_scalar<1>(im, p.V, V);
+  extend_velocity<1>(im, velocity_component(p), 0, u);
+  for (std::size_t i = 0; i < 2; ++i) {
+    CHECK(im.kind[i] == ImageKind::Outflow);
+    CHECK(im.source[i] == 0);
+    CHECK(im.x[i][0] == Approx(0.05 - 0.1 * double(i + 1)).epsilon(0).margin(1e-15));
+    CHECK(P[n + i] == p.P[0]);  // copied, not the vacuum pressure
+    CHECK(V[n + i] == p.V[0]);
+    CHECK(u[n + i] == p.u[0][0]);
+  }
+  for (std::size_t i = 2; i < 4; ++i) {
+    CHECK(im.kind[i] == ImageKind::Ghost);
+    CHECK(P[n + i] == 0.0);
+  }
+}
+
 TEST_CASE("ghosts on both free sides of a 1D slab; a lone particle uses m V as its spacing", "[boundary]") {
   const BoundaryKinds<1> free{{{BoundaryKind::FreeSurface, BoundaryKind::FreeSurface}}};
   Box<1> box;

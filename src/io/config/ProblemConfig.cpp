@@ -10,7 +10,7 @@
 namespace lpm {
 
 const std::vector<std::string>& boundary_kind_names() {
-  static const std::vector<std::string> v{"periodic", "wall", "free"};
+  static const std::vector<std::string> v{"periodic", "wall", "free", "outflow"};
   return v;
 }
 const char* boundary_kind_name(BoundaryKind k) {
@@ -18,6 +18,7 @@ const char* boundary_kind_name(BoundaryKind k) {
     case BoundaryKind::Periodic: return "periodic";
     case BoundaryKind::Wall: return "wall";
     case BoundaryKind::FreeSurface: return "free";
+    case BoundaryKind::Outflow: return "outflow";
   }
   return "?";
 }
@@ -187,7 +188,7 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
     for (int s = 0; s < 2; ++s) {
       const auto& names = boundary_kind_names();
       auto it = std::find(names.begin(), names.end(), sides[s]);
-      if (it == names.end()) bnd.fail(key, fmt::format("\"{}\" is not one of periodic, wall, free", sides[s]));
+      if (it == names.end()) bnd.fail(key, fmt::format("\"{}\" is not one of periodic, wall, free, outflow", sides[s]));
       p.boundary[k][s] = static_cast<BoundaryKind>(it - names.begin());
     }
     if ((p.boundary[k][0] == BoundaryKind::Periodic) != (p.boundary[k][1] == BoundaryKind::Periodic))
