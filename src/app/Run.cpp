@@ -5,7 +5,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
-#include <limits>
 
 #include "io/output/AtomicFile.hpp"
 #include "io/output/Json.hpp"
@@ -82,12 +81,6 @@ template <int D>
 int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   const auto t_start = Clock::now();
   Scene<D> scene = build_scene<D>(spec);
-  if (D > 1)
-    for (int k = 0; k < D; ++k)
-      for (int s = 0; s < 2; ++s)
-        if (scene.boundary[k][s] == BoundaryKind::FreeSurface || scene.boundary[k][s] == BoundaryKind::Outflow)
-          throw ConfigError(fmt::format("{}: boundary.{}: \"{}\" sides are implemented in 1D only so far", spec.path,
-                                        "xyz"[k], boundary_kind_name(scene.boundary[k][s])));
   make_reference<D>(spec, 0.0);  // a reference the problem cannot have is bad input: fail before any output
   Particles<D>& p = scene.particles;
   const std::size_t n = p.size();
@@ -137,6 +130,9 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   double t_prepare = 0.0, t_step = 0.0;
   std::string failure;
   Particles<D> last_good;
+  double t_last_good = 0.0;
+  long step_last_good = 0;
+  bool unstable = false;
   while (next_output < spec.output.times.size()) {
     if (step >= spec.time.max_steps) {
       failure = fmt::format("reached time.max_steps = {} at t = {:.6g}", spec.time.max_steps, t);
@@ -159,12 +155,15 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
       break;
     }
     last_good = p;
+    t_last_good = t;
+    step_last_good = step;
     t0 = Clock::now();
     stepper.step(p, dt);
     t_step += seconds_since(t0);
     t = lands ? t_target : t + dt;
     ++step;
     if (const long bad = first_bad_particle(p, scene.materials); bad >= 0) {
+      unstable = true;
       const auto i = static_cast<std::size_t>(bad);
       failure = fmt::format(
           "unstable at step {}, t = {:.9g}: particle {} (id {}) has P = {:.6g}, V = {:.6g}, |u| = {:.6g}, x = ({})", step,
@@ -182,7 +181,14 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
                    format_eta(elapsed * (t_end - t) / std::max(t, 1e-300)).c_str());
     }
   }
-  if (!failure.empty() && step > 0) write(last_good, t, step - 1, dir / "last_good.h5");
+  // The last good state: the one before the step that went unstable, or the current one when the
+  // run stopped for another reason (max_steps, collapsing dt).
+  if (!failure.empty() && step > 0) {
+    if (unstable)
+      write(last_good, t_last_good, step_last_good, dir / "last_good.h5");
+    else
+      write(p, t, step, dir / "last_good.h5");
+  }
   const auto t_errors = Clock::now();
   std::string reference_name;
   JsonValue errors = failure.empty() ? error_json<D>(spec, p, t, reference_name) : JsonValue();
@@ -247,6 +253,14 @@ void reference_csv(const ProblemSpec& spec, double t, int points, const std::fil
 }
 
 }  // namespace
+
+void validate_run(const ProblemSpec& spec) {
+  switch (spec.dimension) {
+    case 1: build_scene<1>(spec), make_reference<1>(spec, 0.0); return;
+    case 2: build_scene<2>(spec), make_reference<2>(spec, 0.0); return;
+    default: build_scene<3>(spec), make_reference<3>(spec, 0.0); return;
+  }
+}
 
 void write_reference_csv(const ProblemSpec& spec, double t, int points, const std::filesystem::path& file) {
   switch (spec.dimension) {

@@ -10,6 +10,10 @@ namespace lpm {
 // last good state kept as DIR/last_good.h5).
 int run_problem(const ProblemSpec& spec, const std::filesystem::path& output);
 
+// The checks `run` makes before writing anything, beyond the problem file's own validation:
+// the initial states are valid and the requested reference exists. Throws ConfigError.
+void validate_run(const ProblemSpec& spec);
+
 // Writes the problem's reference solution at time t, sampled at `points` equally spaced
 // positions along x through the box centre, as CSV (x,density,velocity,pressure; velocity is
 // the x component). Throws ConfigError when the problem has no reference.

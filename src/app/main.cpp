@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <string>
@@ -81,7 +82,7 @@ int main(int argc, char** argv) {
   int ref_points = 2000;
   reference->add_option("problem", problem, "Problem file (TOML)")->required();
   reference->add_option("--set", overrides, "Override a key: section.key=value (repeatable)");
-  reference->add_option("--time", ref_time, "Time (default: time.end_time)");
+  reference->add_option("--time", ref_time, "Time (default: time.end_time)")->check(CLI::NonNegativeNumber);
   reference->add_option("--points", ref_points, "Sample points along x")->check(CLI::Range(2, 100000000));
   reference->add_option("--output", output, "CSV file")->required();
 
@@ -105,6 +106,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (app.got_subcommand("check")) {
+      lpm::validate_run(spec);
       print_check(spec);
       return 0;
     }

@@ -55,7 +55,7 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
       ref.at = [sol, axis, x0, t, u0](const Vec<D>& x) { return along<D>(sol->sample(x[axis], t, x0), axis, u0); };
     } else {
       const double rho = in.state.density, P = in.state.pressure;
-      const double c = std::sqrt(mat.gamma * (P + mat.Pinf) / rho);
+      const double c = sound_speed(f.eos, P, 1.0 / rho);
       const int axis = in.axis;
       const double A = in.amplitude, k = 2.0 * std::numbers::pi / in.wavelength;
       ref.name = "linear_sound_wave";
@@ -84,9 +84,11 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
   } else {
     const bool periodic = std::any_of(spec.boundary.begin(), spec.boundary.begin() + D,
                                       [](const auto& b) { return b[0] == BoundaryKind::Periodic; });
-    if (in.kind != "gaussian_pulse" || periodic)
+    if (in.kind != "gaussian_pulse" || periodic) {
+      if (want == "auto") return std::nullopt;
       throw ConfigError(fmt::format("{}: reference.kind: no {}D grid reference for initial kind \"{}\"{}", spec.path, D,
                                     in.kind, periodic ? " in a periodic box" : ""));
+    }
     origin = to_vec<D>(in.center);
     double rmax = 0.0;
     for (int k = 0; k < D; ++k) rmax += std::pow(std::max(spec.hi[k] - origin[k], origin[k] - spec.lo[k]), 2);

@@ -4,6 +4,9 @@
 #include <numbers>
 #include <stdexcept>
 
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
 namespace lpm {
 namespace {
 
@@ -73,8 +76,8 @@ Scene<D> build_scene(const ProblemSpec& spec) {
     const FluidSpec& fs = spec.fluids[f];
     const LatticeKind lattice = lattice_kind_from_name(fs.lattice).value();
     const Shape<D> shape = make_shape<D>(fs.geometry);
-    const InitialSpec in = fs.initial;
-    const Eos eos = fs.eos;
+    const InitialSpec& in = fs.initial;
+    const Eos& eos = fs.eos;
     scene.materials.push_back(eos);
     // A Riemann problem with equal masses is two lattices: spacing h left of the discontinuity,
     // h (rho_L/rho_R)^(1/D) right of it. Both are centred in the shape's box, so the
@@ -100,9 +103,12 @@ Scene<D> build_scene(const ProblemSpec& spec) {
     }
   }
   for (std::size_t i = 0; i < scene.particles.size(); ++i) {
-    const Eos& eos = scene.materials[scene.particles.material[i]];
+    const int f = scene.particles.material[i];
+    const Eos& eos = scene.materials[f];
     if (!is_valid_state(eos, scene.particles.P[i], scene.particles.V[i]))
-      throw std::invalid_argument("initial condition gives an invalid state (P <= P_floor or V <= 0)");
+      throw ConfigError(fmt::format("{}: fluid.{}.initial: gives an invalid state at x = ({}): P = {}, V = {} (P must exceed {})",
+                                    spec.path, f, fmt::join(scene.particles.x[i].data(), scene.particles.x[i].data() + D, ", "),
+                                    scene.particles.P[i], scene.particles.V[i], pressure_floor(eos)));
   }
   return scene;
 }

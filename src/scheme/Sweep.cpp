@@ -97,7 +97,8 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
     } else if (terms != SecondOrderTerms::None) {
       const auto du = derivatives(*ops.left2, *ops.right2, axis, i, uk, true);
       const auto dP = derivatives(*ops.left2, *ops.right2, axis, i, P, true);
-      const auto dV = derivatives(*ops.left2, *ops.right2, axis, i, V, false);
+      const auto dV = terms == SecondOrderTerms::Full ? derivatives(*ops.left2, *ops.right2, axis, i, V, false)
+                                                      : OneSidedDerivatives{};
       next = advance(upwind_rate(s, mat, du, dP, dV, dt, terms));
       ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
       if (!ok) ++counters.lowered_to_first_order;

@@ -30,7 +30,7 @@ struct SweepState {
   double V, u, P;
 };
 
-// Material properties the update needs at this state: K and G = V K, and gamma (G_t = gamma P_t).
+// Material properties the update needs at this state: K (G = V K follows), and gamma (G_t = gamma P_t).
 struct SweepMaterial {
   double K, gamma;
 };
@@ -74,10 +74,6 @@ inline SweepState upwind_rate(const SweepState& s, const SweepMaterial& m, const
   return r;
 }
 
-}  // namespace lpm
-
-namespace lpm {
-
 enum class Limiter { VanLeer, MC, Minmod };
 
 // phi(a/b) * b for a flux limiter phi, computed without dividing by b.
@@ -92,10 +88,11 @@ inline double limited_slope(Limiter lim, double a, double b) {
 }
 
 // Slopes of one characteristic at a particle, seen from its upwind side:
-//   up     first-order one-sided slope from the upwind side     (grid: Delta_{i-1/2} / h)
-//   down   first-order one-sided slope from the downwind side   (grid: Delta_{i+1/2} / h)
+//   up     first-order one-sided slope from the upwind side     (grid: (f_i - f_{i-1}) / h)
+//   down   first-order one-sided slope from the downwind side   (grid: (f_{i+1} - f_i) / h)
 //   upup   slope one spacing further upwind, 3 up - 2 (second-order upwind slope)
-//          (exact on a uniform grid: (3 f_i - 4 f_{i-1} + f_{i-2}) / 2h = (3 D_{i-1/2} - D_{i-3/2}) / 2h)
+//          (exact on a uniform grid, where the second-order slope (3 f_i - 4 f_{i-1} + f_{i-2}) / 2h
+//          equals (3 s_{i-1/2} - s_{i-3/2}) / 2 with s the slopes between neighbours)
 //   curv_up, curv_down   second-order one-sided second derivatives on each side
 struct CharacteristicSlopes {
   double up, down, upup, curv_up, curv_down;
@@ -115,8 +112,9 @@ inline bool smooth_extremum(const CharacteristicSlopes& s) {
 //   w_t = -c up - c (1 - nu)/2 [ L(up, down) - L(upup, up) ],  nu = c dt / h,
 // with L(a, b) = phi(a/b) b. phi(theta) = theta gives Beam-Warming, phi = 1 Lax-Wendroff; a TVD
 // limiter blends them. At a smooth extremum the unlimited Beam-Warming form (phi = theta) is
-// kept, so smooth crests are not clipped to first order. Returns the rate of w (for the
-// right-going wave; the caller flips signs for the left-going one).
+// kept, so smooth crests are not clipped to first order. Returns the rate of a right-going w;
+// for the left-going wave the caller passes slopes taken in the mirrored frame x -> -x, and the
+// rate is used as it is.
 inline double limited_characteristic_rate(Limiter lim, const CharacteristicSlopes& s, double c, double nu) {
   double high;
   if (smooth_extremum(s)) {

@@ -53,7 +53,7 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   l_min_ = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < p.size(); ++i) {
     const auto nb = nl.of(i);
-    if (!nb.empty()) l_min_ = std::min(l_min_, box_.displacement(p.x[i], p.x[nb[0]]).norm());
+    if (!nb.empty()) l_min_ = std::min(l_min_, box_.displacement(p.x[i], x[nb[0]]).norm());
   }
 
   const int order = spatial_order(options_.method);

@@ -61,6 +61,17 @@ with tempfile.TemporaryDirectory() as tmp:
     check(r.returncode == 2 and "has no exact solution" in r.stderr, f"impossible reference exits 2: {r.stderr}")
     check(before == {f: os.path.getmtime(os.path.join(out, f)) for f in os.listdir(out)},
           "an impossible reference leaves earlier output untouched")
+    for bad_set in ["fluid.99999999999999999999.name=x", "problem.dimension=4294967297", ".time.cfl=5",
+                    "reference.grid_cells=3000000000", "boundary.x=[\"wall\", \"free\"]"]:
+        r = run("check", os.path.join(root, "problems", "uniform_2d.toml"), "--set", bad_set)
+        check(r.returncode == 2 and "--set" in r.stderr, f"--set {bad_set} exits 2 naming the override: {r.stderr}")
+    text2 = open(uniform).read().replace("interval = 0.1", "times = [0.1, 0.1]")
+    open(bad, "w").write(text2)
+    r = run("check", bad)
+    check(r.returncode == 2 and "output.times" in r.stderr, f"duplicate output times exit 2: {r.stderr}")
+    r = run("check", os.path.join(root, "problems", "sound_wave_1d.toml"), "--set", "fluid.0.eos.gamma=20",
+            "--set", "fluid.0.initial.amplitude=0.09")
+    check(r.returncode == 2 and "fluid.0.initial" in r.stderr, f"invalid initial state exits 2: {r.stderr}")
     r = run("run", os.path.join(tmp, "missing.toml"))
     check(r.returncode == 2 and "cannot open" in r.stderr, "missing file exits 2")
     r = run("run")

@@ -107,7 +107,7 @@ TEST_CASE("Gaussian pulse at t = 0.01: orders of upwind, frozen-A and corrected 
     double min_order;
   };
   // Orders promised: corrected Beam-Warming is second order (>= 1.9 per the issue); upwind is
-  // first order (>= 0.9 once in the asymptotic range, N >= 300). The frozen-A variant must be
+  // first order, pre-asymptotic here (measured 0.89, 0.94 from N = 300): 0.85 catches a drop. The frozen-A variant must be
   // clearly worse than the corrected one at 1200 (METHOD.md measured 1.21 then 1.05).
   const std::vector<Row> rows{{"upwind", 0.85}, {"beam_warming", 1.9}};
   std::map<std::string, std::vector<double>> err;

@@ -1,5 +1,7 @@
 #include "io/config/ProblemConfig.hpp"
 
+#include "scene/Lattice.hpp"
+
 #include <fmt/format.h>
 
 #include <algorithm>
@@ -46,8 +48,6 @@ const std::vector<std::string>& output_field_names() {
 
 namespace {
 
-const std::vector<std::string> kShapes{"line", "box", "disk", "sphere", "annulus", "shell", "union"};
-const std::vector<std::string> kLattices{"uniform", "square", "hexagonal", "cubic", "hcp"};
 const std::vector<std::string> kSearch{"automatic", "cell_list", "kd_tree"};
 const std::vector<std::string> kWeights{"uniform", "inverse_distance", "gaussian", "wendland"};
 
@@ -59,11 +59,8 @@ std::vector<double> vec_of(const Section& s, const std::string& key, int dim, co
 
 ShapeSpec read_shape(const Section& g, int dim) {
   ShapeSpec s;
-  s.kind = g.choice("shape", kShapes, "Geometry of the fluid object.");
-  const bool ok_dim = s.kind == "box" || s.kind == "union" || (s.kind == "line" && dim == 1) ||
-                      ((s.kind == "disk" || s.kind == "annulus") && dim == 2) ||
-                      ((s.kind == "sphere" || s.kind == "shell") && dim == 3);
-  g.require(ok_dim, "shape", fmt::format("shape \"{}\" does not exist in {}D", s.kind, dim));
+  s.kind = g.choice("shape", shape_kinds(), "Geometry of the fluid object.");
+  g.require(shape_kind_allowed(s.kind, dim), "shape", fmt::format("shape \"{}\" does not exist in {}D", s.kind, dim));
   if (s.kind == "line" || s.kind == "box") {
     s.lo = vec_of(g, "lo", dim, "Lower corner.");
     s.hi = vec_of(g, "hi", dim, "Upper corner.");
@@ -101,6 +98,12 @@ void check_state(const Section& s, const FluidState& st, const Eos& eos) {
             fmt::format("{} is not a valid state for this EOS (P must exceed {})", st.pressure, pressure_floor(eos)));
 }
 
+int read_axis(const Section& s, const std::string& doc, int dim) {
+  const long axis = s.integer("axis", 0, doc);
+  s.require(axis >= 0 && axis < dim, "axis", fmt::format("must be in [0, {}]", dim - 1));
+  return static_cast<int>(axis);
+}
+
 FluidState read_state(const Section& s, int dim, const Eos& eos) {
   FluidState st;
   st.density = s.number("density", "Density rho = 1/V.");
@@ -132,8 +135,7 @@ InitialSpec read_initial(const Section& s, int dim, const Eos& eos) {
     in.state = read_state(s.required_table("left"), dim, eos);
     in.right = read_state(s.required_table("right"), dim, eos);
     in.position = s.number("position", 0.0, "Position of the discontinuity along axis.");
-    in.axis = static_cast<int>(s.integer("axis", 0, "Axis normal to the discontinuity (0 = x)."));
-    s.require(in.axis >= 0 && in.axis < dim, "axis", fmt::format("must be in [0, {}]", dim - 1));
+    in.axis = read_axis(s, "Axis normal to the discontinuity (0 = x).", dim);
     in.equal_mass = s.boolean("equal_mass", true,
                               "Right-side spacing h (rho_left/rho_right)^(1/D), so all particles have equal mass.");
   } else if (in.kind == "sound_wave") {
@@ -142,8 +144,7 @@ InitialSpec read_initial(const Section& s, int dim, const Eos& eos) {
     s.require(std::abs(in.amplitude) < 0.1, "amplitude", "a linear wave needs |amplitude| < 0.1");
     in.wavelength = s.number("wavelength", "Wavelength (fit the periodic box).");
     s.require(in.wavelength > 0, "wavelength", "must be > 0");
-    in.axis = static_cast<int>(s.integer("axis", 0, "Propagation axis."));
-    s.require(in.axis >= 0 && in.axis < dim, "axis", fmt::format("must be in [0, {}]", dim - 1));
+    in.axis = read_axis(s, "Propagation axis.", dim);
   }
   return in;
 }
@@ -160,8 +161,9 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
 
   const Section prob = root.required_table("problem");
   p.name = prob.string("name", "Problem name; default output directory is output/<name>.");
-  p.dimension = static_cast<int>(prob.integer("dimension", "Spatial dimension: 1, 2 or 3."));
-  prob.require(p.dimension >= 1 && p.dimension <= 3, "dimension", fmt::format("must be 1, 2 or 3, got {}", p.dimension));
+  const long dimension = prob.integer("dimension", "Spatial dimension: 1, 2 or 3.");
+  prob.require(dimension >= 1 && dimension <= 3, "dimension", fmt::format("must be 1, 2 or 3, got {}", dimension));
+  p.dimension = static_cast<int>(dimension);
   const int dim = p.dimension;
 
   const Section dom = root.required_table("domain");
@@ -188,11 +190,15 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
     for (int s = 0; s < 2; ++s) {
       const auto& names = boundary_kind_names();
       auto it = std::find(names.begin(), names.end(), sides[s]);
-      if (it == names.end()) bnd.fail(key, fmt::format("\"{}\" is not one of periodic, wall, free, outflow", sides[s]));
+      if (it == names.end())
+        bnd.fail(key, fmt::format("\"{}\" is not one of {}", sides[s], fmt::join(names, ", ")));
       p.boundary[k][s] = static_cast<BoundaryKind>(it - names.begin());
     }
     if ((p.boundary[k][0] == BoundaryKind::Periodic) != (p.boundary[k][1] == BoundaryKind::Periodic))
       bnd.fail(key, "periodic must apply to both sides");
+    for (int s = 0; s < 2; ++s)
+      if (dim > 1 && (p.boundary[k][s] == BoundaryKind::FreeSurface || p.boundary[k][s] == BoundaryKind::Outflow))
+        bnd.fail(key, fmt::format("\"{}\" sides are implemented in 1D only so far", sides[s]));
     reader.record(bnd.key_path(key), fmt::format("[\"{}\", \"{}\"]", sides[0], sides[1]), doc, false);
   }
 
@@ -201,11 +207,8 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.particles.spacing = part.number("spacing", "Lattice spacing h (nearest-neighbour distance).");
   part.require(p.particles.spacing > 0, "spacing", fmt::format("must be > 0, got {}", p.particles.spacing));
   const std::string default_lattice = dim == 1 ? "uniform" : dim == 2 ? "square" : "cubic";
-  p.particles.lattice = part.choice("lattice", kLattices, default_lattice, "Initial lattice.");
-  part.require((dim == 1) == (p.particles.lattice == "uniform") &&
-                   (dim != 2 || p.particles.lattice == "square" || p.particles.lattice == "hexagonal") &&
-                   (dim != 3 || p.particles.lattice == "cubic" || p.particles.lattice == "hcp"),
-               "lattice", fmt::format("lattice \"{}\" does not exist in {}D", p.particles.lattice, dim));
+  p.particles.lattice = part.choice("lattice", lattice_kinds(), default_lattice, "Initial lattice.");
+  part.require(lattice_dimension(*lattice_kind_from_name(p.particles.lattice)) == dim, "lattice", fmt::format("lattice \"{}\" does not exist in {}D", p.particles.lattice, dim));
   p.particles.perturbation = part.number("perturbation", 0.0, "Random displacement, as a fraction of spacing.");
   part.require(p.particles.perturbation >= 0 && p.particles.perturbation < 0.5, "perturbation", "must be in [0, 0.5)");
   p.particles.seed = part.integer("seed", 1, "Seed of the perturbation.");
@@ -257,8 +260,12 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
     for (double t : p.output.times)
       out.require(t > 0 && t <= p.time.end_time * (1 + 1e-12), "times", "every time must be in (0, end_time]");
     std::sort(p.output.times.begin(), p.output.times.end());
+    for (std::size_t k = 1; k < p.output.times.size(); ++k)
+      out.require(p.output.times[k] - p.output.times[k - 1] > 1e-12 * p.time.end_time, "times",
+                  fmt::format("times must be distinct (found {} twice)", p.output.times[k]));
   } else if (interval) {
     out.require(*interval > 0, "interval", "must be > 0");
+    out.require(p.time.end_time / *interval <= 1e6, "interval", "would give more than 10^6 snapshots");
     const long n = static_cast<long>(std::floor(p.time.end_time / *interval * (1 + 1e-12)));
     for (long i = 1; i <= n; ++i) p.output.times.push_back(std::min(i * *interval, p.time.end_time));
   }
@@ -278,7 +285,8 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.reference.kind = ref.choice("kind", {"auto", "none", "exact", "grid"}, "auto",
                                 "Reference for error norms: auto picks exact where known, else the grid solver.");
   p.reference.grid_cells = ref.integer("grid_cells", 16384, "Cells of the fine-grid reference solver.");
-  ref.require(p.reference.grid_cells >= 16, "grid_cells", "must be >= 16");
+  ref.require(p.reference.grid_cells >= 16 && p.reference.grid_cells <= 100000000, "grid_cells",
+              "must be in [16, 10^8]");
 
   reader.reject_unknown_keys();
   p.resolved = reader.resolved();

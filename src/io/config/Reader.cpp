@@ -2,6 +2,9 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cmath>
+#include <functional>
 #include <sstream>
 
 namespace lpm {
@@ -19,6 +22,8 @@ std::vector<std::string> split_path(const std::string& path) {
     }
   }
   parts.push_back(cur);
+  for (const auto& p : parts)
+    if (p.empty()) throw ConfigError(fmt::format("--set {}: empty key in the path", path));
   return parts;
 }
 
@@ -61,8 +66,8 @@ void assign(toml::table& root, const std::vector<std::string>& parts, toml::node
       if (!next) next = &t->insert_or_assign(p, toml::table{}).first->second;
       cur = next;
     } else if (auto* a = cur->as_array(); a && is_index(p)) {
-      const std::size_t i = std::stoul(p);
-      if (i >= a->size()) throw ConfigError(fmt::format("--set {}: index {} out of range (array has {} entries)", text, i, a->size()));
+      const std::size_t i = p.size() > 9 ? a->size() : std::stoul(p);
+      if (i >= a->size()) throw ConfigError(fmt::format("--set {}: index {} out of range (array has {} entries)", text, p, a->size()));
       cur = a->get(i);
     } else {
       throw ConfigError(fmt::format("--set {}: '{}' is not a table", text, p));
@@ -321,7 +326,6 @@ std::vector<Section> Section::tables(const std::string& key) const {
   if (!n) return out;
   if (auto* t = n->as_table()) {  // a single table is an array of one
     out.emplace_back(*r_, t, key_path(key));
-    r_->mark_used(key_path(key));
     return out;
   }
   auto* a = n->as_array();
