@@ -89,6 +89,7 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   NativeOptions opt;
   opt.method = scheme_method_from_name(spec.scheme.method);
   opt.limiter = limiter_from_name(spec.scheme.limiter);
+  opt.volume = volume_update_from_name(spec.scheme.volume_update);
   opt.search = search_method_from_name(spec.scheme.neighbor_search);
   opt.weight = weight_kind_from_string(spec.scheme.wls_weight);
   opt.support = spec.scheme.support;

@@ -32,6 +32,12 @@ Limiter limiter_from_name(std::string_view name) {
   throw std::invalid_argument("limiter \"" + std::string(name) + "\" is not implemented");
 }
 
+VolumeUpdate volume_update_from_name(std::string_view name) {
+  if (name == "characteristic") return VolumeUpdate::Characteristic;
+  if (name == "mass") return VolumeUpdate::Mass;
+  throw std::invalid_argument("volume update \"" + std::string(name) + "\" is not implemented");
+}
+
 const char* limiter_name(Limiter l) {
   switch (l) {
     case Limiter::VanLeer: return "van_leer";
@@ -91,7 +97,7 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
                                 derivatives(*ops.left2, *ops.right2, axis, i, P, true)};
       const auto dV = derivatives(*ops.left2, *ops.right2, axis, i, V, false);
       const double h = std::pow(p.m[i] * p.V[i], 1.0 / D);
-      next = advance(limited_rate(s, mat, du, dP, dV, dt, h, options.limiter));
+      next = advance(limited_rate(s, mat, du, dP, dV, dt, h, options.limiter, options.volume));
       ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
       if (!ok) ++counters.lowered_to_first_order;
     } else if (terms != SecondOrderTerms::None) {
@@ -99,14 +105,14 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
       const auto dP = derivatives(*ops.left2, *ops.right2, axis, i, P, true);
       const auto dV = terms == SecondOrderTerms::Full ? derivatives(*ops.left2, *ops.right2, axis, i, V, false)
                                                       : OneSidedDerivatives{};
-      next = advance(upwind_rate(s, mat, du, dP, dV, dt, terms));
+      next = advance(upwind_rate(s, mat, du, dP, dV, dt, terms, options.volume));
       ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
       if (!ok) ++counters.lowered_to_first_order;
     }
     if (!ok) {
       const auto du = derivatives(*ops.left1, *ops.right1, axis, i, uk, false);
       const auto dP = derivatives(*ops.left1, *ops.right1, axis, i, P, false);
-      next = advance(upwind_rate(s, mat, du, dP, {}, dt, SecondOrderTerms::None));
+      next = advance(upwind_rate(s, mat, du, dP, {}, dt, SecondOrderTerms::None, options.volume));
       ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
       if (!ok) {
         ++counters.kept_old_state;

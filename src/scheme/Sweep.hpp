@@ -21,9 +21,12 @@ const char* scheme_method_name(SchemeMethod);
 Limiter limiter_from_name(std::string_view name);  // "van_leer", "mc", "minmod"
 const char* limiter_name(Limiter);
 
+VolumeUpdate volume_update_from_name(std::string_view name);  // "characteristic", "mass"
+
 struct SweepOptions {
   SchemeMethod method = SchemeMethod::BeamWarming;
   Limiter limiter = Limiter::VanLeer;
+  VolumeUpdate volume = VolumeUpdate::Characteristic;
 };
 inline int spatial_order(SchemeMethod m) { return m == SchemeMethod::Upwind ? 1 : 2; }
 

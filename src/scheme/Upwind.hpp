@@ -37,6 +37,22 @@ struct SweepMaterial {
 
 enum class SecondOrderTerms { None, Frozen, Full };
 
+// How V advances. Characteristic: the paper's form, in which the entropy wave w0 = V + P/K is
+// carried unchanged (V_t = -P_t / K), so every compression is isentropic and shocks land on the
+// wrong state (Sod: P* 0.313-0.317 against 0.3031 at any resolution). Mass: V_t = V u_x with
+// centred u_x, plus dt/2 V_tt = dt/2 (-V^2 P_xx - V V_x P_x) for second-order schemes; V and P
+// then advance independently and entropy can change across shocks.
+enum class VolumeUpdate { Characteristic, Mass };
+
+// V rate of the mass form, from second-order (or, for first-order schemes, first-order)
+// one-sided derivatives: centred u_x, and for second-order schemes the averaged one-sided P_xx.
+inline double mass_volume_rate(const SweepState& s, const OneSidedDerivatives& du, const OneSidedDerivatives& dP,
+                               double dt, bool second_order) {
+  double r = s.V * du.centred();
+  if (second_order) r += 0.5 * dt * (-s.V * s.V * 0.5 * (dP.left2 + dP.right2));
+  return r;
+}
+
 // Adds dt/2 times the terms of the second time derivative that come from the state dependence
 // of A (see the top of this file), with centred first derivatives.
 inline void add_state_dependence_terms(SweepState& r, const SweepState& s, const SweepMaterial& m,
@@ -55,7 +71,7 @@ inline void add_state_dependence_terms(SweepState& r, const SweepState& s, const
 // includes dt/2 times the second time derivative as described above.
 inline SweepState upwind_rate(const SweepState& s, const SweepMaterial& m, const OneSidedDerivatives& du,
                               const OneSidedDerivatives& dP, const OneSidedDerivatives& dV, double dt,
-                              SecondOrderTerms terms) {
+                              SecondOrderTerms terms, VolumeUpdate volume = VolumeUpdate::Characteristic) {
   const double a = std::sqrt(m.K);
   const double c = s.V * a;
   // First-order upwind characteristic rates.
@@ -69,7 +85,8 @@ inline SweepState upwind_rate(const SweepState& s, const SweepMaterial& m, const
   SweepState r;
   r.u = (wp_t - wm_t) / (2.0 * a);
   r.P = 0.5 * (wp_t + wm_t);
-  r.V = -r.P / m.K;  // w0 = V + P/K is carried unchanged at speed 0
+  r.V = volume == VolumeUpdate::Mass ? mass_volume_rate(s, du, dP, dt, terms != SecondOrderTerms::None)
+                                     : -r.P / m.K;  // w0 = V + P/K is carried unchanged at speed 0
   if (terms == SecondOrderTerms::Full) add_state_dependence_terms(r, s, m, du, dP, dV, dt);
   return r;
 }
@@ -139,7 +156,7 @@ struct FieldDerivatives {
 // undershoot. h is the local particle spacing.
 inline SweepState limited_rate(const SweepState& s, const SweepMaterial& m, const FieldDerivatives& du,
                                const FieldDerivatives& dP, const OneSidedDerivatives& dV, double dt, double h,
-                               Limiter lim) {
+                               Limiter lim, VolumeUpdate volume = VolumeUpdate::Characteristic) {
   const double a = std::sqrt(m.K);
   const double c = s.V * a;
   const double nu = c * dt / h;
@@ -157,7 +174,7 @@ inline SweepState limited_rate(const SweepState& s, const SweepMaterial& m, cons
   SweepState r;
   r.u = (wp_t - wm_t) / (2.0 * a);
   r.P = 0.5 * (wp_t + wm_t);
-  r.V = -r.P / m.K;
+  r.V = volume == VolumeUpdate::Mass ? mass_volume_rate(s, du.second, dP.second, dt, true) : -r.P / m.K;
   add_state_dependence_terms(r, s, m, du.second, dP.second, dV, dt);
   return r;
 }

@@ -108,7 +108,7 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
     }
     extend_fields(p, axis);
     const SweepCounters c = sweep<D>(p, materials_, ops, SweepFields{uk_, P_, V_}, axis, frac * dt,
-                                     SweepOptions{options_.method, options_.limiter}, scratch_);
+                                     SweepOptions{options_.method, options_.limiter, options_.volume}, scratch_);
     counters_.lowered_to_first_order += c.lowered_to_first_order;
     counters_.kept_old_state += c.kept_old_state;
     ++counters_.sweeps;

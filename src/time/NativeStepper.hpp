@@ -20,6 +20,7 @@ namespace lpm {
 struct NativeOptions {
   SchemeMethod method = SchemeMethod::BeamWarming;
   Limiter limiter = Limiter::VanLeer;
+  VolumeUpdate volume = VolumeUpdate::Characteristic;
   SearchMethod search = SearchMethod::Automatic;
   WeightKind weight = WeightKind::uniform;
   double support = 3.1;  // neighbour radius in units of the largest local spacing

@@ -172,3 +172,80 @@ TEST_CASE("limited Beam-Warming with shocks (t = 0.04): within 1.5x the grid cod
   INFO("largest new extremum " << worst);
   CHECK(worst <= 0.02);
 }
+
+namespace {
+
+const char* kSod = R"(
+[problem]
+name = "sod"
+dimension = 1
+[domain]
+lo = [-0.5]
+hi = [0.5]
+[boundary]
+x = "wall"
+[particles]
+spacing = 0.00125
+[[fluid]]
+geometry = { shape = "line", lo = [-0.5], hi = [0.5] }
+eos = { type = "polytropic", gamma = 1.4 }
+initial = { kind = "riemann", left = { density = 1.0, pressure = 1.0 }, right = { density = 0.125, pressure = 0.1 } }
+[scheme]
+method = "upwind"
+volume_update = "mass"
+[time]
+end_time = 0.2
+cfl = 0.5
+)";
+
+Particles<1> run_to_end(const ProblemSpec& spec) {
+  Scene<1> scene = build_scene<1>(spec);
+  NativeOptions opt;
+  opt.method = scheme_method_from_name(spec.scheme.method);
+  opt.volume = volume_update_from_name(spec.scheme.volume_update);
+  opt.support = spec.scheme.support;
+  NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, opt);
+  Particles<1>& p = scene.particles;
+  double t = 0.0;
+  while (t < spec.time.end_time) {
+    stepper.prepare(p);
+    double dt = stepper.stable_dt(p, spec.time.cfl);
+    if (t + dt > spec.time.end_time) dt = spec.time.end_time - t;
+    stepper.step(p, dt);
+    t += dt;
+  }
+  REQUIRE(stepper.counters().kept_old_state == 0);
+  return p;
+}
+
+}  // namespace
+
+TEST_CASE("Sod with the mass-conserving volume update: star state and first-order convergence", "[scheme][lp1d]") {
+  std::vector<double> err;
+  for (const char* h : {"0.00125", "0.000625"}) {
+    const ProblemSpec spec = read_problem_text("sod.toml", kSod, {std::string("particles.spacing=") + h});
+    const auto ref = make_reference<1>(spec, 0.2);
+    REQUIRE(ref);
+    const Particles<1> p = run_to_end(spec);
+    std::vector<double> w(p.size()), rho(p.size()), rho_ex(p.size());
+    double star = 0.0;
+    int in_star = 0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      w[i] = p.m[i] * p.V[i];
+      rho[i] = 1.0 / p.V[i];
+      rho_ex[i] = ref->at(p.x[i]).density;
+      if (p.x[i][0] > 0.05 && p.x[i][0] < 0.15) {  // between contact (0.17) and rarefaction tail (-0.01)
+        star += p.P[i];
+        ++in_star;
+      }
+    }
+    REQUIRE(in_star > 0);
+    // The characteristic (paper's) update gives P* = 0.3141 here, 3.6 % high, at any resolution;
+    // the mass form must land within 1 % of the exact 0.30313 (measured 0.6-0.7 %).
+    CHECK(std::abs(star / in_star - 0.30313) < 0.01 * 0.30313);
+    err.push_back(error_norms(std::span<const double>(rho), rho_ex, w).L1);
+  }
+  const double order = std::log2(err[0] / err[1]);
+  INFO("L1 density " << err[0] << " -> " << err[1] << ", order " << order);
+  CHECK(order >= 0.75);  // measured 0.84; discontinuities bound first-order schemes to <= 1
+}

@@ -233,6 +233,9 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   const Section sch = root.required_table("scheme");
   p.scheme.method = sch.choice("method", scheme_method_names(), "Spatial/temporal scheme.");
   p.scheme.limiter = sch.choice("limiter", limiter_names(), "van_leer", "Flux limiter of beam_warming_limited.");
+  p.scheme.volume_update =
+      sch.choice("volume_update", {"characteristic", "mass"}, "characteristic",
+                 "How V advances: the paper's characteristic (isentropic) form, or mass conservation V_t = V u_x.");
   p.scheme.neighbor_search = sch.choice("neighbor_search", kSearch, "automatic", "Neighbour search structure.");
   p.scheme.wls_weight = sch.choice("wls_weight", kWeights, "uniform", "Weight of the WLS fits.");
   p.scheme.support = sch.number("support", dim == 1 ? 3.1 : 2.6, "Neighbour search radius in units of spacing.");

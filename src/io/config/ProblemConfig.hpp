@@ -62,6 +62,7 @@ struct ParticleSpec {
 struct SchemeSpec {
   std::string method;    // upwind, beam_warming, beam_warming_frozen, beam_warming_limited
   std::string limiter;   // van_leer, mc, minmod
+  std::string volume_update;  // characteristic, mass
   std::string neighbor_search;  // automatic, cell_list, kd_tree
   std::string wls_weight;
   double support = 0.0;  // neighbour search radius in units of spacing
