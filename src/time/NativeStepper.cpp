@@ -48,7 +48,8 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   }
   counters_.boundary_images = static_cast<std::int64_t>(images_.size());
   const std::span<const Vec<D>> x(sources_);
-  const NeighborList nl = find_neighbors<D>(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true);
+  search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
+  const NeighborList& nl = neighbors_;
 
   l_min_ = std::numeric_limits<double>::infinity();
   for (std::size_t i = 0; i < p.size(); ++i) {
@@ -58,21 +59,21 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
 
   const int order = spatial_order(options_.method);
   counters_.order_used = {};
+  // All one-sided stencils of one order in one pass, so candidates are gathered once per particle.
+  const std::vector<Stencil> stencils = one_sided_stencils(D);
+  auto build = [&](int q, std::array<std::array<WlsOperators<D>, 2>, D>& into) {
+    WlsOptions o;
+    o.weight = options_.weight;
+    o.order = q;
+    o.second_derivatives = q >= 2;
+    auto sets = build_operator_sets<D>(x, nl, box_, o, stencils);
+    for (std::size_t k = 0; k < sets.size(); ++k) into[stencils[k].axis][stencils[k].side < 0 ? 0 : 1] = std::move(sets[k]);
+    counters_.operator_builds += static_cast<std::int64_t>(sets.size());
+  };
+  build(1, first_);
+  if (order >= 2) build(2, second_);
   for (int axis = 0; axis < D; ++axis) {
     for (int side = 0; side < 2; ++side) {
-      WlsOptions o;
-      o.weight = options_.weight;
-      o.stencil = Stencil{StencilKind::one_sided, axis, side == 0 ? -1 : +1};
-      o.order = 1;
-      o.second_derivatives = false;
-      first_[axis][side] = lpm::build_operators<D>(x, nl, box_, o);
-      ++counters_.operator_builds;
-      if (order >= 2) {
-        o.order = 2;
-        o.second_derivatives = true;
-        second_[axis][side] = lpm::build_operators<D>(x, nl, box_, o);
-        ++counters_.operator_builds;
-      }
       const auto hist = count_orders<D>(order >= 2 ? second_[axis][side] : first_[axis][side]);
       for (int q = 0; q < 5; ++q) counters_.order_used[q] += static_cast<std::int64_t>(hist[q]);
     }

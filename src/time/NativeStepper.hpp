@@ -66,6 +66,8 @@ class NativeStepper {
   std::array<std::array<WlsOperators<D>, 2>, D> second_{};
   SweepScratch scratch_;
   BoundaryImages<D> images_;
+  NeighborSearch<D> search_;  // keeps its cell lists / tree buffers between steps
+  NeighborList neighbors_;
   std::vector<Vec<D>> sources_;           // fluid positions followed by image positions
   std::vector<double> uk_, P_, V_;        // fields over the sources
   std::vector<Vec<D>> u_old_;
