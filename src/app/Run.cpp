@@ -230,7 +230,22 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   summary["reference"] = reference_name.empty() ? JsonValue() : JsonValue(reference_name);
   write_json_file(dir / "summary.json", summary);
 
-  std::fprintf(stderr, "%s\n", to_json(summary).c_str());
+  std::string errors_line = "no reference";
+  if (!reference_name.empty()) {
+    auto l1 = [&](const char* f) { return std::get<double>(errors[f]["L1"].variant()); };
+    errors_line = fmt::format("L1 error against {}: pressure {:.4g}, density {:.4g}, velocity {:.4g}", reference_name,
+                              l1("pressure"), l1("density"), l1("velocity"));
+  }
+  std::fprintf(stderr,
+               "%s: %s at t = %.9g after %lld steps (%lld sweeps, %lld rejected), %zu particles\n"
+               "  wall %.3g s (neighbours+operators %.3g, sweeps %.3g, output %.3g, reference %.3g), "
+               "%.3g particle-updates/s\n"
+               "  invalid states: %lld lowered to first order, %lld kept old state\n  %s\n  summary: %s\n",
+               spec.name.c_str(), failure.empty() ? "finished" : "FAILED", t, static_cast<long long>(c.steps),
+               static_cast<long long>(c.sweeps), 0LL, n, wall, t_prepare, t_step, t_output, t_reference,
+               loop_seconds > 0 ? double(n) * double(c.steps) / loop_seconds : 0.0,
+               static_cast<long long>(c.lowered_to_first_order), static_cast<long long>(c.kept_old_state),
+               errors_line.c_str(), (dir / "summary.json").c_str());
   if (!failure.empty()) {
     std::fprintf(stderr, "lpm: error: %s\n", failure.c_str());
     return 1;
