@@ -1,17 +1,20 @@
-# Each test program registers two CTest entries: the fast cases (default) and the Catch2 cases
-# tagged [slow], which carry the CTest label "slow" (run them with `ctest -L slow`).
+# Each test program registers its fast cases (label "fast", the default set). Programs given
+# HAS_SLOW also register the Catch2 cases tagged [slow] under the CTest label "slow"
+# (`ctest -L slow`); programs without such cases register no empty slow entry.
 include(CTest)
 add_library(lpm_catch_main OBJECT catch_main.cpp)
 target_link_libraries(lpm_catch_main PUBLIC Catch2::Catch2)
 
 function(lpm_add_test name)
-  cmake_parse_arguments(T "" "" "SOURCES;LIBS" ${ARGN})
+  cmake_parse_arguments(T "HAS_SLOW" "" "SOURCES;LIBS" ${ARGN})
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:lpm_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${T_LIBS})
   add_test(NAME ${name} COMMAND ${name} "~[slow]")
-  add_test(NAME ${name}_slow COMMAND ${name} "[slow]")
-  set_tests_properties(${name}_slow PROPERTIES LABELS slow)
   set_tests_properties(${name} PROPERTIES LABELS fast)
+  if(T_HAS_SLOW)
+    add_test(NAME ${name}_slow COMMAND ${name} "[slow]")
+    set_tests_properties(${name}_slow PROPERTIES LABELS slow)
+  endif()
 endfunction()
 
 file(GLOB _lpm_test_dirs LIST_DIRECTORIES true CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*)
