@@ -160,15 +160,24 @@ inline SweepState limited_rate(const SweepState& s, const SweepMaterial& m, cons
   const double a = std::sqrt(m.K);
   const double c = s.V * a;
   const double nu = c * dt / h;
+  // Slopes between neighbours, from the second-order fits on each side (f_x and f_xx there):
+  //   up = f_x,l - h/2 f_xx,l,  upup = f_x,l - 3h/2 f_xx,l,  down = f_x,r + h/2 f_xx,r.
+  // On a uniform 1D chain these are exactly (f_i - f_{i-1})/h, (f_{i-1} - f_{i-2})/h and
+  // (f_{i+1} - f_i)/h; on any point set the unlimited form (phi = theta) reduces to the
+  // Beam-Warming rate -c f_x,l + dt/2 c^2 f_xx,l whatever h is, so second order holds in 2D/3D
+  // where first-order one-sided fits have other error constants than the 1D differences.
+  auto slopes = [h](double x_up, double xx_up, double x_down, double xx_down) {
+    return CharacteristicSlopes{x_up - 0.5 * h * xx_up, x_down + 0.5 * h * xx_down, x_up - 1.5 * h * xx_up, xx_up,
+                                xx_down};
+  };
+  const OneSidedDerivatives &u2 = du.second, &P2 = dP.second;
   // w+ = a u + P moves right: upwind side is the left.
-  const CharacteristicSlopes wp{a * du.first.left + dP.first.left, a * du.first.right + dP.first.right,
-                                3.0 * (a * du.first.left + dP.first.left) - 2.0 * (a * du.second.left + dP.second.left),
-                                a * du.second.left2 + dP.second.left2, a * du.second.right2 + dP.second.right2};
-  // w- = -a u + P moves left: upwind side is the right; slopes taken in the mirrored frame (x -> -x).
-  const CharacteristicSlopes wm{
-      -(-a * du.first.right + dP.first.right), -(-a * du.first.left + dP.first.left),
-      -(3.0 * (-a * du.first.right + dP.first.right) - 2.0 * (-a * du.second.right + dP.second.right)),
-      -a * du.second.right2 + dP.second.right2, -a * du.second.left2 + dP.second.left2};
+  const CharacteristicSlopes wp = slopes(a * u2.left + P2.left, a * u2.left2 + P2.left2, a * u2.right + P2.right,
+                                         a * u2.right2 + P2.right2);
+  // w- = -a u + P moves left: upwind side is the right; first derivatives change sign in the
+  // mirrored frame x -> -x, second derivatives do not.
+  const CharacteristicSlopes wm = slopes(-(-a * u2.right + P2.right), -a * u2.right2 + P2.right2,
+                                         -(-a * u2.left + P2.left), -a * u2.left2 + P2.left2);
   const double wp_t = limited_characteristic_rate(lim, wp, c, nu);
   const double wm_t = limited_characteristic_rate(lim, wm, c, nu);
   SweepState r;
