@@ -42,17 +42,13 @@ kind = "grid"
 grid_cells = 9600
 )";
 
-// L1 (volume mean) of P at t_end for N particles.
-double pulse_error(const std::string& method, int n, const ReferenceSolution<1>& ref, std::int64_t* fallbacks = nullptr,
-                   double t_end = 0.01, Particles<1>* final_state = nullptr) {
-  const ProblemSpec spec = read_problem_text(
-      "pulse.toml", kPulse,
-      {"particles.spacing=" + std::to_string(3.0 / n), "scheme.method=" + method, fmt::format("time.end_time={}", t_end)});
+// Runs a problem to time.end_time with the native stepper as the problem file configures it.
+Particles<1> run_to_end(const ProblemSpec& spec, StepCounters* counters = nullptr) {
   Scene<1> scene = build_scene<1>(spec);
-  REQUIRE(scene.particles.size() == static_cast<std::size_t>(n));
   NativeOptions opt;
-  opt.method = scheme_method_from_name(method);
+  opt.method = scheme_method_from_name(spec.scheme.method);
   opt.limiter = limiter_from_name(spec.scheme.limiter);
+  opt.volume = volume_update_from_name(spec.scheme.volume_update);
   opt.support = spec.scheme.support;
   NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, opt);
   Particles<1>& p = scene.particles;
@@ -64,7 +60,20 @@ double pulse_error(const std::string& method, int n, const ReferenceSolution<1>&
     stepper.step(p, dt);
     t += dt;
   }
-  if (fallbacks) *fallbacks = stepper.counters().lowered_to_first_order + stepper.counters().kept_old_state;
+  if (counters) *counters = stepper.counters();
+  return p;
+}
+
+// L1 (volume mean) of P at t_end for N particles.
+double pulse_error(const std::string& method, int n, const ReferenceSolution<1>& ref, std::int64_t* fallbacks = nullptr,
+                   double t_end = 0.01, Particles<1>* final_state = nullptr) {
+  const ProblemSpec spec = read_problem_text(
+      "pulse.toml", kPulse,
+      {"particles.spacing=" + std::to_string(3.0 / n), "scheme.method=" + method, fmt::format("time.end_time={}", t_end)});
+  StepCounters c;
+  const Particles<1> p = run_to_end(spec, &c);
+  REQUIRE(p.size() == static_cast<std::size_t>(n));
+  if (fallbacks) *fallbacks = c.lowered_to_first_order + c.kept_old_state;
   std::vector<double> w(p.size()), exact(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {
     w[i] = p.m[i] * p.V[i];
@@ -198,26 +207,6 @@ end_time = 0.2
 cfl = 0.5
 )";
 
-Particles<1> run_to_end(const ProblemSpec& spec) {
-  Scene<1> scene = build_scene<1>(spec);
-  NativeOptions opt;
-  opt.method = scheme_method_from_name(spec.scheme.method);
-  opt.volume = volume_update_from_name(spec.scheme.volume_update);
-  opt.support = spec.scheme.support;
-  NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, opt);
-  Particles<1>& p = scene.particles;
-  double t = 0.0;
-  while (t < spec.time.end_time) {
-    stepper.prepare(p);
-    double dt = stepper.stable_dt(p, spec.time.cfl);
-    if (t + dt > spec.time.end_time) dt = spec.time.end_time - t;
-    stepper.step(p, dt);
-    t += dt;
-  }
-  REQUIRE(stepper.counters().kept_old_state == 0);
-  return p;
-}
-
 }  // namespace
 
 TEST_CASE("Sod with the mass-conserving volume update: star state and first-order convergence", "[scheme][lp1d]") {
@@ -226,7 +215,9 @@ TEST_CASE("Sod with the mass-conserving volume update: star state and first-orde
     const ProblemSpec spec = read_problem_text("sod.toml", kSod, {std::string("particles.spacing=") + h});
     const auto ref = make_reference<1>(spec, 0.2);
     REQUIRE(ref);
-    const Particles<1> p = run_to_end(spec);
+    StepCounters c;
+    const Particles<1> p = run_to_end(spec, &c);
+    REQUIRE(c.kept_old_state == 0);
     std::vector<double> w(p.size()), rho(p.size()), rho_ex(p.size());
     double star = 0.0;
     int in_star = 0;
