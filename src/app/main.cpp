@@ -41,13 +41,13 @@ void print_info() {
   list("schemes:", lpm::scheme_method_names());
   list("limiters:", lpm::limiter_names());
   list("integrators:", lpm::integrator_names());
-  list("eos:", {"polytropic", "stiffened_gas"});
+  list("eos:", lpm::eos_type_names());
   list("geometries:", lpm::shape_kinds());
   list("lattices:", lpm::lattice_kinds());
   list("boundaries:", lpm::boundary_kind_names());
   list("initial kinds:", lpm::initial_kind_names());
-  list("neighbor search:", {"automatic", "cell_list", "kd_tree"});
-  list("wls weights:", {"uniform", "inverse_distance", "gaussian", "wendland"});
+  list("neighbor search:", lpm::neighbor_search_names());
+  list("wls weights:", lpm::wls_weight_names());
   list("output fields:", lpm::output_field_names());
   std::vector<std::string> problems;
   for (const char* dir : {LPM_PROBLEMS_DIR, "problems"}) {

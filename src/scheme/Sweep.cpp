@@ -91,10 +91,8 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
     SweepState next;
     bool ok = false;
     if (method == SchemeMethod::BeamWarmingLimited) {
-      const FieldDerivatives du{derivatives(*ops.left1, *ops.right1, axis, i, uk, false),
-                                derivatives(*ops.left2, *ops.right2, axis, i, uk, true)};
-      const FieldDerivatives dP{derivatives(*ops.left1, *ops.right1, axis, i, P, false),
-                                derivatives(*ops.left2, *ops.right2, axis, i, P, true)};
+      const auto du = derivatives(*ops.left2, *ops.right2, axis, i, uk, true);
+      const auto dP = derivatives(*ops.left2, *ops.right2, axis, i, P, true);
       const auto dV = derivatives(*ops.left2, *ops.right2, axis, i, V, false);
       const double h = std::pow(p.m[i] * p.V[i], 1.0 / D);
       next = advance(limited_rate(s, mat, du, dP, dV, dt, h, options.limiter, options.volume));

@@ -142,20 +142,14 @@ inline double limited_characteristic_rate(Limiter lim, const CharacteristicSlope
   return -c * s.up - 0.5 * c * (1.0 - nu) * high;
 }
 
-// First- and second-order one-sided derivatives of one field at a particle.
-struct FieldDerivatives {
-  OneSidedDerivatives first;   // from first-order fits (left, right)
-  OneSidedDerivatives second;  // from second-order fits (left, right, left2, right2)
-};
-
 // The limited modified Beam-Warming rate: each characteristic limited separately, plus the
 // state-dependence terms of `upwind_rate` (SecondOrderTerms::Full) at full weight. Scaling
 // those terms down where the slope ratios leave [1/2, 2] cost accuracy on smooth flow (orders
 // 1.60, 1.57, 1.42 on the pulse at t = 0.01) and gained nothing at shocks: with full weight
 // the pulse at t = 0.04 (N = 1200) overshoots the reference by 1e-3 of the jump and does not
-// undershoot. h is the local particle spacing.
-inline SweepState limited_rate(const SweepState& s, const SweepMaterial& m, const FieldDerivatives& du,
-                               const FieldDerivatives& dP, const OneSidedDerivatives& dV, double dt, double h,
+// undershoot. u2, P2 come from second-order one-sided fits; h is the local particle spacing.
+inline SweepState limited_rate(const SweepState& s, const SweepMaterial& m, const OneSidedDerivatives& u2,
+                               const OneSidedDerivatives& P2, const OneSidedDerivatives& dV, double dt, double h,
                                Limiter lim, VolumeUpdate volume = VolumeUpdate::Characteristic) {
   const double a = std::sqrt(m.K);
   const double c = s.V * a;
@@ -170,7 +164,6 @@ inline SweepState limited_rate(const SweepState& s, const SweepMaterial& m, cons
     return CharacteristicSlopes{x_up - 0.5 * h * xx_up, x_down + 0.5 * h * xx_down, x_up - 1.5 * h * xx_up, xx_up,
                                 xx_down};
   };
-  const OneSidedDerivatives &u2 = du.second, &P2 = dP.second;
   // w+ = a u + P moves right: upwind side is the left.
   const CharacteristicSlopes wp = slopes(a * u2.left + P2.left, a * u2.left2 + P2.left2, a * u2.right + P2.right,
                                          a * u2.right2 + P2.right2);
@@ -183,8 +176,8 @@ inline SweepState limited_rate(const SweepState& s, const SweepMaterial& m, cons
   SweepState r;
   r.u = (wp_t - wm_t) / (2.0 * a);
   r.P = 0.5 * (wp_t + wm_t);
-  r.V = volume == VolumeUpdate::Mass ? mass_volume_rate(s, du.second, dP.second, dt, true) : -r.P / m.K;
-  add_state_dependence_terms(r, s, m, du.second, dP.second, dV, dt);
+  r.V = volume == VolumeUpdate::Mass ? mass_volume_rate(s, u2, P2, dt, true) : -r.P / m.K;
+  add_state_dependence_terms(r, s, m, u2, P2, dV, dt);
   return r;
 }
 

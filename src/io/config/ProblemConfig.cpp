@@ -36,6 +36,18 @@ const std::vector<std::string>& limiter_names() {
   static const std::vector<std::string> v{"van_leer", "mc", "minmod"};
   return v;
 }
+const std::vector<std::string>& eos_type_names() {
+  static const std::vector<std::string> v{"polytropic", "stiffened_gas"};
+  return v;
+}
+const std::vector<std::string>& neighbor_search_names() {
+  static const std::vector<std::string> v{"automatic", "cell_list", "kd_tree"};
+  return v;
+}
+const std::vector<std::string>& wls_weight_names() {
+  static const std::vector<std::string> v{"uniform", "inverse_distance", "gaussian", "wendland"};
+  return v;
+}
 const std::vector<std::string>& integrator_names() {
   static const std::vector<std::string> v{"native"};
   return v;
@@ -48,8 +60,6 @@ const std::vector<std::string>& output_field_names() {
 
 namespace {
 
-const std::vector<std::string> kSearch{"automatic", "cell_list", "kd_tree"};
-const std::vector<std::string> kWeights{"uniform", "inverse_distance", "gaussian", "wendland"};
 
 std::vector<double> vec_of(const Section& s, const std::string& key, int dim, const std::string& doc) {
   auto v = s.numbers(key, doc);
@@ -82,7 +92,7 @@ ShapeSpec read_shape(const Section& g, int dim) {
 }
 
 Eos read_eos(const Section& e) {
-  const std::string type = e.choice("type", {"polytropic", "stiffened_gas"}, "Equation of state.");
+  const std::string type = e.choice("type", eos_type_names(), "Equation of state.");
   const double gamma = e.number("gamma", "Adiabatic exponent.");
   e.require(gamma > 1.0, "gamma", fmt::format("must be > 1, got {}", gamma));
   if (type == "polytropic") return Polytropic{gamma};
@@ -236,8 +246,8 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.scheme.volume_update =
       sch.choice("volume_update", {"characteristic", "mass"}, "characteristic",
                  "How V advances: the paper's characteristic (isentropic) form, or mass conservation V_t = V u_x.");
-  p.scheme.neighbor_search = sch.choice("neighbor_search", kSearch, "automatic", "Neighbour search structure.");
-  p.scheme.wls_weight = sch.choice("wls_weight", kWeights, "uniform", "Weight of the WLS fits.");
+  p.scheme.neighbor_search = sch.choice("neighbor_search", neighbor_search_names(), "automatic", "Neighbour search structure.");
+  p.scheme.wls_weight = sch.choice("wls_weight", wls_weight_names(), "uniform", "Weight of the WLS fits.");
   p.scheme.support = sch.number("support", dim == 1 ? 3.1 : 2.6, "Neighbour search radius in units of spacing.");
   sch.require(p.scheme.support >= 1.0, "support", "must be >= 1 (in units of spacing)");
 

@@ -79,6 +79,9 @@ struct TimeSpec {
   bool alternate_sweeps = true;
 };
 const std::vector<std::string>& integrator_names();
+const std::vector<std::string>& eos_type_names();
+const std::vector<std::string>& neighbor_search_names();
+const std::vector<std::string>& wls_weight_names();
 
 struct OutputSpec {
   std::string directory;
