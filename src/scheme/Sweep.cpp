@@ -94,8 +94,7 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
       const auto du = derivatives(*ops.left2, *ops.right2, axis, i, uk, true);
       const auto dP = derivatives(*ops.left2, *ops.right2, axis, i, P, true);
       const auto dV = derivatives(*ops.left2, *ops.right2, axis, i, V, false);
-      const double h = std::pow(p.m[i] * p.V[i], 1.0 / D);
-      next = advance(limited_rate(s, mat, du, dP, dV, dt, h, options.limiter, options.volume));
+      next = advance(limited_rate(s, mat, du, dP, dV, dt, fields.h[i], options.limiter, options.volume));
       ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
       if (!ok) ++counters.lowered_to_first_order;
     } else if (terms != SecondOrderTerms::None) {

@@ -48,6 +48,7 @@ struct SweepCounters {
 // images (mirrors, ghosts), in the source order the operators were built on.
 struct SweepFields {
   std::span<const double> uk, P, V;
+  std::span<const double> h;  // local spacing (m V)^(1/D) of each fluid particle, fixed within a step
 };
 
 // Scratch arrays reused between sweeps, so sweeps do not allocate.

@@ -35,8 +35,12 @@ template <int D>
 void NativeStepper<D>::prepare(const Particles<D>& p) {
   // The search radius follows the largest local spacing (m V)^(1/D), so that rarefied regions
   // still find their one-sided neighbours.
+  h_.resize(p.size());
   double h_max = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) h_max = std::max(h_max, std::pow(p.m[i] * p.V[i], 1.0 / D));
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    h_[i] = std::pow(p.m[i] * p.V[i], 1.0 / D);
+    h_max = std::max(h_max, h_[i]);
+  }
   double radius = options_.support * h_max;
   for (int k = 0; k < D; ++k)
     if (box_.periodic[k]) radius = std::min(radius, 0.499 * (box_.hi[k] - box_.lo[k]));
@@ -94,10 +98,10 @@ template <int D>
 void NativeStepper<D>::step(Particles<D>& p, double dt) {
   u_old_ = p.u;
   // Strang sequence of (axis, fraction of dt); reversed on odd steps when alternating.
-  std::vector<std::pair<int, double>> seq;
-  for (int k = 0; k < D - 1; ++k) seq.emplace_back(k, 0.5);
-  seq.emplace_back(D - 1, 1.0);
-  for (int k = D - 2; k >= 0; --k) seq.emplace_back(k, 0.5);
+  std::array<std::pair<int, double>, 2 * D - 1> seq;
+  for (int k = 0; k < D - 1; ++k) seq[k] = {k, 0.5};
+  seq[D - 1] = {D - 1, 1.0};
+  for (int k = D - 2; k >= 0; --k) seq[2 * D - 2 - k] = {k, 0.5};
   if (options_.alternate_sweeps && (counters_.steps % 2 == 1)) {
     for (auto& [axis, frac] : seq) axis = D - 1 - axis;
   }
@@ -108,7 +112,7 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
       ops.right2 = &second_[axis][1];
     }
     extend_fields(p, axis);
-    const SweepCounters c = sweep<D>(p, materials_, ops, SweepFields{uk_, P_, V_}, axis, frac * dt,
+    const SweepCounters c = sweep<D>(p, materials_, ops, SweepFields{uk_, P_, V_, h_}, axis, frac * dt,
                                      SweepOptions{options_.method, options_.limiter, options_.volume}, scratch_);
     counters_.lowered_to_first_order += c.lowered_to_first_order;
     counters_.kept_old_state += c.kept_old_state;

@@ -70,6 +70,7 @@ class NativeStepper {
   NeighborList neighbors_;
   std::vector<Vec<D>> sources_;           // fluid positions followed by image positions
   std::vector<double> uk_, P_, V_;        // fields over the sources
+  std::vector<double> h_;                 // local spacing per fluid particle, from prepare()
   std::vector<Vec<D>> u_old_;
   double l_min_ = 0.0;
 };
