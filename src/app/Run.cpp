@@ -86,16 +86,7 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   const std::size_t n = p.size();
   if (n == 0) throw ConfigError(fmt::format("{}: the fluid objects contain no particles", spec.path));
 
-  NativeOptions opt;
-  opt.method = scheme_method_from_name(spec.scheme.method);
-  opt.limiter = limiter_from_name(spec.scheme.limiter);
-  opt.volume = volume_update_from_name(spec.scheme.volume_update);
-  opt.search = search_method_from_name(spec.scheme.neighbor_search);
-  opt.weight = weight_kind_from_string(spec.scheme.wls_weight);
-  opt.support = spec.scheme.support;
-  opt.alternate_sweeps = spec.time.alternate_sweeps;
-  opt.vacuum_pressure = spec.vacuum_pressure;
-  NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, opt);
+  NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
 
   std::filesystem::create_directories(dir);
   RunMetadata meta;
@@ -269,6 +260,21 @@ void reference_csv(const ProblemSpec& spec, double t, int points, const std::fil
 }
 
 }  // namespace
+
+NativeOptions native_options(const ProblemSpec& spec) {
+  NativeOptions opt;
+  opt.method = scheme_method_from_name(spec.scheme.method);
+  opt.limiter = limiter_from_name(spec.scheme.limiter);
+  opt.volume = volume_update_from_name(spec.scheme.volume_update);
+  opt.conservative = spec.scheme.form == "conservative";
+  opt.search = search_method_from_name(spec.scheme.neighbor_search);
+  opt.weight = weight_kind_from_string(spec.scheme.wls_weight);
+  opt.support = spec.scheme.support;
+  opt.alternate_sweeps = spec.time.alternate_sweeps;
+  opt.vacuum_pressure = spec.vacuum_pressure;
+  opt.geometry_alpha = spec.geometry_alpha;
+  return opt;
+}
 
 void validate_run(const ProblemSpec& spec) {
   switch (spec.dimension) {

@@ -2,6 +2,7 @@
 #include <filesystem>
 
 #include "io/config/ProblemConfig.hpp"
+#include "time/NativeStepper.hpp"
 
 namespace lpm {
 
@@ -13,6 +14,9 @@ int run_problem(const ProblemSpec& spec, const std::filesystem::path& output);
 // The checks `run` makes before writing anything, beyond the problem file's own validation:
 // the initial states are valid and the requested reference exists. Throws ConfigError.
 void validate_run(const ProblemSpec& spec);
+
+// The native stepper's options as the problem file sets them.
+NativeOptions native_options(const ProblemSpec& spec);
 
 // Writes the problem's reference solution at time t, sampled at `points` equally spaced
 // positions along x through the box centre, as CSV (x,density,velocity,pressure; velocity is

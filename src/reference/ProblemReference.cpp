@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <numbers>
@@ -35,10 +36,14 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
   const FluidSpec& f = spec.fluids[0];
   const InitialSpec& in = f.initial;
   const RiemannMaterial mat = riemann_material(f.eos);
-  const bool exact_known = in.kind == "uniform" || in.kind == "riemann" || in.kind == "sound_wave";
+  // In radial geometry only a fluid at rest with uniform pressure is an exact solution.
+  const bool radial = spec.geometry_alpha != 0;
+  const bool at_rest = std::all_of(in.state.velocity.begin(), in.state.velocity.end(), [](double v) { return v == 0.0; });
+  const bool exact_known = radial ? in.kind == "uniform" && at_rest
+                                  : in.kind == "uniform" || in.kind == "riemann" || in.kind == "sound_wave";
   if (want == "exact" && !exact_known)
-    throw ConfigError(fmt::format("{}: reference.kind: initial kind \"{}\" has no exact solution; use \"grid\"",
-                                  spec.path, in.kind));
+    throw ConfigError(fmt::format("{}: reference.kind: initial kind \"{}\" has no exact solution{}; use \"grid\"",
+                                  spec.path, in.kind, radial ? " in radial geometry" : ""));
   const Vec<D> u0 = to_vec<D>(in.state.velocity);
   ReferenceSolution<D> ref;
   if (exact_known && want != "grid") {
@@ -77,10 +82,19 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
   };
   Vec<D> origin = Vec<D>::Zero();
   if (D == 1) {
+    // The grid solver has no free surface (its transmissive side is a fluid continuing beyond
+    // the box), so a radial problem with a free surface has no grid reference.
+    const bool free_side = spec.boundary[0][0] == BoundaryKind::FreeSurface || spec.boundary[0][1] == BoundaryKind::FreeSurface;
+    if (radial && free_side) {
+      if (want == "auto") return std::nullopt;
+      throw ConfigError(fmt::format("{}: reference.kind: no grid reference for a radial problem with a free surface",
+                                    spec.path));
+    }
     opt.x_lo = spec.lo[0];
     opt.x_hi = spec.hi[0];
     opt.left = boundary(spec.boundary[0][0]);
     opt.right = boundary(spec.boundary[0][1]);
+    opt.geometry_alpha = spec.geometry_alpha;
   } else {
     const bool periodic = std::any_of(spec.boundary.begin(), spec.boundary.begin() + D,
                                       [](const auto& b) { return b[0] == BoundaryKind::Periodic; });

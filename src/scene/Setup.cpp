@@ -1,5 +1,6 @@
 #include "scene/Setup.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -25,6 +26,14 @@ void collect_parts(const ShapeSpec& s, std::vector<PrimitiveShape<D>>& out) {
   } else {
     out.push_back(make_primitive<D>(s));
   }
+}
+
+// Mass per unit angle of the uniform cell [r - h/2, r + h/2] (cut at the axis) of a particle at
+// radius r in radial geometry: rho (r_+^(a+1) - r_-^(a+1)) / (a+1), so that m V is the cell's
+// exact volume per unit angle and the masses of a uniform fluid sum to its exact mass.
+double shell_mass(int alpha, double rho, double r, double h) {
+  const double lo = std::max(0.0, r - 0.5 * h), hi = r + 0.5 * h;
+  return rho * (std::pow(hi, alpha + 1) - std::pow(lo, alpha + 1)) / (alpha + 1);
 }
 
 }  // namespace
@@ -89,8 +98,22 @@ Scene<D> build_scene(const ProblemSpec& spec) {
     std::vector<Part> parts{{fs.spacing, 0}};
     if (in.kind == "riemann" && in.equal_mass)
       parts = {{fs.spacing, -1}, {fs.spacing * std::pow(in.state.density / in.right.density, 1.0 / D), +1}};
-    for (const Part& part : parts) {
-      auto points = lattice_points<D>(lattice, part.spacing, shape);
+    for (Part part : parts) {
+      // A box is split at the discontinuity and each side gets its own lattice, with its spacing
+      // rounded to a whole number of cells along the axis: the discontinuity is then a cell face
+      // of both (masses stay equal to within 1/(2n) for n cells). The conservative 1D form needs
+      // this: its particles move with their faces, so a misplaced first particle would offset
+      // the contact for all time (Lax: L1 of density stalled at 4e-4).
+      Shape<D> part_shape = shape;
+      if (const auto* box = std::get_if<BoxShape<D>>(&shape);
+          box && part.side != 0 && in.position > box->lo[in.axis] && in.position < box->hi[in.axis]) {
+        BoxShape<D> clipped = *box;
+        (part.side < 0 ? clipped.hi : clipped.lo)[in.axis] = in.position;
+        const double L = clipped.hi[in.axis] - clipped.lo[in.axis];
+        part.spacing = L / std::max(1.0, std::round(L / part.spacing));
+        part_shape = clipped;
+      }
+      auto points = lattice_points<D>(lattice, part.spacing, part_shape);
       if (part.side != 0) {
         std::erase_if(points, [&](const Vec<D>& x) { return (x[in.axis] >= in.position) != (part.side > 0); });
       }
@@ -98,8 +121,14 @@ Scene<D> build_scene(const ProblemSpec& spec) {
         perturb<D>(points, part.spacing,
                    Perturbation{spec.particles.perturbation, static_cast<std::uint64_t>(spec.particles.seed + f)});
       }
+      const std::size_t first = scene.particles.size();
       fill_particles<D>(scene.particles, points, cell_volume(lattice, part.spacing),
                         [&](const Vec<D>& x) { return initial_state<D>(in, eos, x); }, static_cast<int>(f));
+      if (spec.geometry_alpha != 0) {
+        Particles<D>& p = scene.particles;
+        for (std::size_t i = first; i < p.size(); ++i)
+          p.m[i] = shell_mass(spec.geometry_alpha, 1.0 / p.V[i], p.x[i][0], part.spacing);
+      }
     }
   }
   for (std::size_t i = 0; i < scene.particles.size(); ++i) {

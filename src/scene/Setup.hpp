@@ -1,6 +1,8 @@
 #pragma once
 // Builds the initial particle set of a problem: each fluid object's lattice clipped to its
-// geometry, filled from its initial condition, with its EOS as a material.
+// geometry, filled from its initial condition, with its EOS as a material. In radial geometry
+// (spec.geometry_alpha > 0, x = r) masses are per unit angle, m = rho (r_+^(a+1) - r_-^(a+1)) / (a+1)
+// over the uniform cell [r - h/2, r + h/2] of each lattice point.
 #include <array>
 #include <vector>
 

@@ -1,2 +1,11 @@
 add_library(lpm_time STATIC NativeStepper.cpp)
 target_link_libraries(lpm_time PUBLIC lpm_scheme lpm_neighbors lpm_boundary)
+
+# Generic ODE integration with SUNDIALS ARKODE (ERKStep / explicit ARKStep); independent of lpm_time.
+add_library(lpm_arkode STATIC Arkode.cpp)
+target_include_directories(lpm_arkode PUBLIC ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(lpm_arkode PRIVATE SUNDIALS::arkode SUNDIALS::nvecserial fmt::fmt)
+if(SUNDIALS_VERSION VERSION_GREATER_EQUAL 7.1)
+  # The ERKStep*/ARKStep* setters used here are deprecated (still provided) from 7.1 on.
+  target_compile_options(lpm_arkode PRIVATE -Wno-deprecated-declarations)
+endif()

@@ -3,6 +3,9 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
+
+#include "scheme/RadialSource.hpp"
 
 namespace lpm {
 
@@ -12,6 +15,11 @@ NativeStepper<D>::NativeStepper(const Box<D>& box, const BoundaryKinds<D>& bound
     : box_(box), boundary_(boundary), materials_(std::move(materials)), options_(options) {
   for (const auto& sides : boundary_)
     for (BoundaryKind k : sides) has_images_ = has_images_ || k != BoundaryKind::Periodic;
+  if (options_.geometry_alpha != 0 && (D != 1 || options_.geometry_alpha < 0 || options_.geometry_alpha > 2 ||
+                                       box_.lo[0] < 0.0 || box_.periodic[0]))
+    throw std::invalid_argument("radial geometry needs D = 1, alpha 1 or 2, a non-periodic box and lo >= 0");
+  if (options_.conservative && (D != 1 || options_.geometry_alpha != 0))
+    throw std::invalid_argument("the conservative form is planar 1D only");
 }
 
 template <int D>
@@ -33,13 +41,25 @@ void NativeStepper<D>::extend_fields(const Particles<D>& p, int axis) {
 
 template <int D>
 void NativeStepper<D>::prepare(const Particles<D>& p) {
-  // The search radius follows the largest local spacing (m V)^(1/D), so that rarefied regions
-  // still find their one-sided neighbours.
+  // The search radius follows the largest local spacing (m V)^(1/D), or m V / r^alpha in radial
+  // geometry, so that rarefied regions still find their one-sided neighbours.
   h_.resize(p.size());
   double h_max = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i) {
-    h_[i] = std::pow(p.m[i] * p.V[i], 1.0 / D);
+    const double mV = p.m[i] * p.V[i];
+    h_[i] = options_.geometry_alpha == 0 ? std::pow(mV, 1.0 / D) : radial_spacing(options_.geometry_alpha, mV, p.x[i][0]);
     h_max = std::max(h_max, h_[i]);
+  }
+  if (options_.conservative) {
+    // The flux form needs no neighbours or operators: only the smallest gap for the time step.
+    sorted_x_.resize(p.size());
+    for (std::size_t i = 0; i < p.size(); ++i) sorted_x_[i] = p.x[i][0];
+    std::sort(sorted_x_.begin(), sorted_x_.end());
+    l_min_ = std::numeric_limits<double>::infinity();
+    for (std::size_t i = 1; i < sorted_x_.size(); ++i) l_min_ = std::min(l_min_, sorted_x_[i] - sorted_x_[i - 1]);
+    if (box_.periodic[0] && sorted_x_.size() > 1)
+      l_min_ = std::min(l_min_, sorted_x_.front() + (box_.hi[0] - box_.lo[0]) - sorted_x_.back());
+    return;
   }
   double radius = options_.support * h_max;
   for (int k = 0; k < D; ++k)
@@ -94,8 +114,42 @@ double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
   return cfl * l_min_ / s_max;
 }
 
+// Particles on or past the axis (r <= 0, where alpha u / r is undefined) keep their state in S;
+// they are counted as kept_old_state.
+template <int D>
+void NativeStepper<D>::radial_source(Particles<D>& p, double dt) {
+  const int alpha = options_.geometry_alpha;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r = p.x[i][0];
+    if (!(r > 0.0)) {
+      ++counters_.kept_old_state;
+      continue;
+    }
+    const RadialState s = radial_source_step(materials_[p.material[i]], RadialState{p.V[i], p.P[i]},
+                                             radial_divergence(alpha, p.u[i][0], r), dt);
+    p.V[i] = s.V;
+    p.P[i] = s.P;
+  }
+}
+
 template <int D>
 void NativeStepper<D>::step(Particles<D>& p, double dt) {
+  if constexpr (D == 1) {
+    if (options_.conservative) {
+      const ConservativeOrder order = options_.method == SchemeMethod::Upwind ? ConservativeOrder::First
+                                      : options_.method == SchemeMethod::BeamWarmingLimited ? ConservativeOrder::Limited
+                                                                                             : ConservativeOrder::BeamWarming;
+      const ConservativeCounters c = conservative_step_1d(p, materials_, box_, boundary_[0], options_.vacuum_pressure,
+                                                          dt, order, options_.limiter, conservative_scratch_);
+      counters_.lowered_to_first_order += c.lowered_to_first_order;
+      counters_.kept_old_state += c.kept_old_state;
+      ++counters_.sweeps;
+      ++counters_.steps;
+      return;
+    }
+  }
+  const bool radial = options_.geometry_alpha != 0;
+  if (radial) radial_source(p, 0.5 * dt);
   u_old_ = p.u;
   // Strang sequence of (axis, fraction of dt); reversed on odd steps when alternating.
   std::array<std::pair<int, double>, 2 * D - 1> seq;
@@ -119,6 +173,7 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
     ++counters_.sweeps;
   }
   for (std::size_t i = 0; i < p.size(); ++i) p.x[i] = box_.wrap(p.x[i] + 0.5 * dt * (u_old_[i] + p.u[i]));
+  if (radial) radial_source(p, 0.5 * dt);
   ++counters_.steps;
 }
 

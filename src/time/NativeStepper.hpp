@@ -3,6 +3,8 @@
 // at the old positions and reused by every sweep; states advance by Strang-split directional
 // sweeps (2D X(dt/2) Y(dt) X(dt/2), 3D X(dt/2) Y(dt/2) Z(dt) Y(dt/2) X(dt/2), order reversed on
 // alternate steps when asked); positions move by the trapezoid rule x += dt (u^n + u^{n+1})/2.
+// Radial symmetry (1D only, x = r): the geometric source of scheme/RadialSource.hpp is split
+// around the sweep, S(dt/2) at r^n, X(dt), S(dt/2) at r^{n+1}, and the local spacing is m V / r^alpha.
 #include <array>
 #include <cstdint>
 #include <vector>
@@ -12,6 +14,7 @@
 #include "geometry/Box.hpp"
 #include "neighbors/NeighborSearch.hpp"
 #include "particles/Particles.hpp"
+#include "scheme/Conservative1D.hpp"
 #include "scheme/Sweep.hpp"
 #include "wls/Operators.hpp"
 
@@ -26,6 +29,8 @@ struct NativeOptions {
   double support = 3.1;  // neighbour radius in units of the largest local spacing
   bool alternate_sweeps = true;
   double vacuum_pressure = 0.0;  // pressure of free-surface ghosts
+  int geometry_alpha = 0;        // 0 planar, 1 cylindrical, 2 spherical (D = 1 only)
+  bool conservative = false;     // D = 1: the flux form of scheme/Conservative1D.hpp instead of sweeps
 };
 
 struct StepCounters {
@@ -41,6 +46,7 @@ struct StepCounters {
 template <int D>
 class NativeStepper {
  public:
+  // Throws std::invalid_argument for radial geometry unless D = 1 and box.lo >= 0.
   NativeStepper(const Box<D>& box, const BoundaryKinds<D>& boundary, std::vector<Eos> materials,
                 const NativeOptions& options);
 
@@ -55,6 +61,7 @@ class NativeStepper {
 
  private:
   void extend_fields(const Particles<D>& p, int axis);
+  void radial_source(Particles<D>& p, double dt);
 
   Box<D> box_;
   BoundaryKinds<D> boundary_;
@@ -65,6 +72,7 @@ class NativeStepper {
   std::array<std::array<WlsOperators<D>, 2>, D> first_{};   // [axis][side: 0 left, 1 right]
   std::array<std::array<WlsOperators<D>, 2>, D> second_{};
   SweepScratch scratch_;
+  ConservativeScratch conservative_scratch_;
   BoundaryImages<D> images_;
   NeighborSearch<D> search_;  // keeps its cell lists / tree buffers between steps
   NeighborList neighbors_;
@@ -72,6 +80,7 @@ class NativeStepper {
   std::vector<double> uk_, P_, V_;        // fields over the sources
   std::vector<double> h_;                 // local spacing per fluid particle, from prepare()
   std::vector<Vec<D>> u_old_;
+  std::vector<double> sorted_x_;          // conservative form: positions along x, sorted
   double l_min_ = 0.0;
 };
 

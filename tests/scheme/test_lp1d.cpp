@@ -11,6 +11,7 @@
 #include "reference/GridSolver.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
+#include "app/Run.hpp"
 #include "time/NativeStepper.hpp"
 
 using namespace lpm;
@@ -45,12 +46,7 @@ grid_cells = 9600
 // Runs a problem to time.end_time with the native stepper as the problem file configures it.
 Particles<1> run_to_end(const ProblemSpec& spec, StepCounters* counters = nullptr) {
   Scene<1> scene = build_scene<1>(spec);
-  NativeOptions opt;
-  opt.method = scheme_method_from_name(spec.scheme.method);
-  opt.limiter = limiter_from_name(spec.scheme.limiter);
-  opt.volume = volume_update_from_name(spec.scheme.volume_update);
-  opt.support = spec.scheme.support;
-  NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, opt);
+  NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
   Particles<1>& p = scene.particles;
   double t = 0.0;
   while (t < spec.time.end_time) {

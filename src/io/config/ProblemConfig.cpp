@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <cmath>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 namespace lpm {
@@ -58,6 +59,11 @@ const std::vector<std::string>& output_field_names() {
   return v;
 }
 
+const std::vector<std::string>& geometry_names() {
+  static const std::vector<std::string> v{"planar", "cylindrical", "spherical"};
+  return v;
+}
+
 namespace {
 
 
@@ -89,6 +95,17 @@ ShapeSpec read_shape(const Section& g, int dim) {
     }
   }
   return s;
+}
+
+// The smallest x[0] a shape reaches.
+double lowest_x(const ShapeSpec& s) {
+  if (s.kind == "union") {
+    double lo = std::numeric_limits<double>::infinity();
+    for (const auto& part : s.parts) lo = std::min(lo, lowest_x(part));
+    return lo;
+  }
+  if (!s.lo.empty()) return s.lo[0];
+  return s.center[0] - s.radius;
 }
 
 Eos read_eos(const Section& e) {
@@ -180,6 +197,15 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.lo = vec_of(dom, "lo", dim, "Lower corner of the computational box.");
   p.hi = vec_of(dom, "hi", dim, "Upper corner of the computational box.");
   for (int k = 0; k < dim; ++k) dom.require(p.hi[k] > p.lo[k], "hi", "must exceed lo in every component");
+  const std::string geometry =
+      dom.choice("geometry", geometry_names(), "planar",
+                 "planar, or radial symmetry in 1D with x = r: cylindrical or spherical (lo >= 0; a wall at r = 0).");
+  p.geometry_alpha = static_cast<int>(std::find(geometry_names().begin(), geometry_names().end(), geometry) -
+                                      geometry_names().begin());
+  if (p.geometry_alpha != 0) {
+    dom.require(dim == 1, "geometry", fmt::format("\"{}\" needs dimension = 1", geometry));
+    dom.require(p.lo[0] >= 0.0, "lo", fmt::format("must be >= 0 (a radius) with geometry = \"{}\"", geometry));
+  }
 
   const Section bnd = root.required_table("boundary");
   static const char* axes[3] = {"x", "y", "z"};
@@ -211,6 +237,11 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
         bnd.fail(key, fmt::format("\"{}\" sides are implemented in 1D only so far", sides[s]));
     reader.record(bnd.key_path(key), fmt::format("[\"{}\", \"{}\"]", sides[0], sides[1]), doc, false);
   }
+  if (p.geometry_alpha != 0) {
+    if (p.boundary[0][0] == BoundaryKind::Periodic) bnd.fail("x", "radial geometry cannot be periodic");
+    if (p.lo[0] == 0.0 && p.boundary[0][0] != BoundaryKind::Wall)
+      bnd.fail("x", "the axis r = 0 of a radial geometry must be a wall");
+  }
 
   p.vacuum_pressure = bnd.number("vacuum_pressure", 0.0, "Pressure of the ghost particles at free surfaces.");
   const Section part = root.required_table("particles");
@@ -229,6 +260,11 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
     FluidSpec fs;
     fs.name = f.string("name", f.path(), "Name of the fluid object.");
     fs.geometry = read_shape(f.required_table("geometry"), dim);
+    if (p.geometry_alpha != 0) {
+      const Section g = f.required_table("geometry");
+      g.require(lowest_x(fs.geometry) >= 0.0, g.has("lo") ? "lo" : "shape",
+                "a fluid in radial geometry must lie at r >= 0");
+    }
     fs.eos = read_eos(f.required_table("eos"));
     fs.initial = read_initial(f.required_table("initial"), dim, fs.eos);
     fs.lattice = p.particles.lattice;
@@ -246,6 +282,13 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.scheme.volume_update =
       sch.choice("volume_update", {"characteristic", "mass"}, "characteristic",
                  "How V advances: the paper's characteristic (isentropic) form, or mass conservation V_t = V u_x.");
+  p.scheme.form = sch.choice("form", {"particle", "conservative"}, "particle",
+                             "particle: the LP scheme of METHOD.md (WLS derivatives, sweeps); conservative (planar 1D): "
+                             "the same upwind scheme in flux form between consecutive particles, for shocks.");
+  if (p.scheme.form == "conservative") {
+    sch.require(dim == 1, "form", "\"conservative\" is implemented in 1D only");
+    sch.require(p.geometry_alpha == 0, "form", "\"conservative\" is planar only (domain.geometry = \"planar\")");
+  }
   p.scheme.neighbor_search = sch.choice("neighbor_search", neighbor_search_names(), "automatic", "Neighbour search structure.");
   p.scheme.wls_weight = sch.choice("wls_weight", wls_weight_names(), "uniform", "Weight of the WLS fits.");
   p.scheme.support = sch.number("support", dim == 1 ? 3.1 : 2.6, "Neighbour search radius in units of spacing.");

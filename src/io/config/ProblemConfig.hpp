@@ -63,6 +63,7 @@ struct SchemeSpec {
   std::string method;    // upwind, beam_warming, beam_warming_frozen, beam_warming_limited
   std::string limiter;   // van_leer, mc, minmod
   std::string volume_update;  // characteristic, mass
+  std::string form;           // particle, conservative
   std::string neighbor_search;  // automatic, cell_list, kd_tree
   std::string wls_weight;
   double support = 0.0;  // neighbour search radius in units of spacing
@@ -91,6 +92,7 @@ struct OutputSpec {
   double progress_seconds = 2.0;
 };
 const std::vector<std::string>& output_field_names();
+const std::vector<std::string>& geometry_names();  // "planar", "cylindrical", "spherical": index = alpha
 
 struct ReferenceSpec {
   std::string kind;  // auto, none, exact, grid
@@ -102,6 +104,7 @@ struct ProblemSpec {
   std::string path, text;
   int dimension = 1;
   std::vector<double> lo, hi;
+  int geometry_alpha = 0;  // domain.geometry: 0 planar, 1 cylindrical, 2 spherical (x = r, dimension 1)
   std::array<std::array<BoundaryKind, 2>, 3> boundary{};
   double vacuum_pressure = 0.0;
   ParticleSpec particles;

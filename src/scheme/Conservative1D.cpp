@@ -1,0 +1,223 @@
+#include "scheme/Conservative1D.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <variant>
+
+namespace lpm {
+
+namespace {
+
+double stiffening_pressure(const Eos& eos) {
+  return std::visit([](const auto& e) { return -pressure_floor(e); }, eos);
+}
+
+double rarefaction_velocity_change(const Eos& eos, const FaceState& s, double P_star) {
+  const double g = gamma_of(eos), pinf = stiffening_pressure(eos);
+  const double z = 0.5 * (g - 1.0) / g;
+  return 2.0 * sound_speed(eos, s.P, s.V) / (g - 1.0) * (std::pow((P_star + pinf) / (s.P + pinf), z) - 1.0);
+}
+
+}  // namespace
+
+FaceFlux lagrangian_riemann(const FaceState& l, const Eos& left_eos, const FaceState& r, const Eos& right_eos) {
+  const double cl = sound_speed(left_eos, l.P, l.V), cr = sound_speed(right_eos, r.P, r.V);
+  const double al = 0.5 * (gamma_of(left_eos) + 1.0), ar = 0.5 * (gamma_of(right_eos) + 1.0);
+  double zl = cl / l.V, zr = cr / r.V;
+  double u = 0.0, P = 0.0;
+  // Three fixed-point passes bring the two-shock impedances within 1e-3 of their limit on
+  // Toro 3's first face; more change nothing visible in the error norms.
+  for (int pass = 0; pass < 4; ++pass) {
+    u = (zl * l.u + zr * r.u - (r.P - l.P)) / (zl + zr);
+    P = (zr * l.P + zl * r.P - zl * zr * (r.u - l.u)) / (zl + zr);
+    zl = (cl + al * std::max(0.0, l.u - u)) / l.V;
+    zr = (cr + ar * std::max(0.0, u - r.u)) / r.V;
+  }
+  const double floor = std::max(pressure_floor(left_eos), pressure_floor(right_eos));
+  const double g = gamma_of(left_eos), pinf = stiffening_pressure(left_eos);
+  if (P < std::min(l.P, r.P) && g == gamma_of(right_eos) && pinf == stiffening_pressure(right_eos)) {
+    // Two rarefactions: the two-rarefaction solution is exact here, where the acoustic one
+    // undershoots badly (Toro 2: P* = -1.1 against 0.00189) and the clamp to the floor would
+    // open a spurious vacuum.
+    const double cl0 = sound_speed(left_eos, l.P, l.V), cr0 = sound_speed(right_eos, r.P, r.V);
+    const double z = 0.5 * (g - 1.0) / g;
+    const double num = cl0 + cr0 - 0.5 * (g - 1.0) * (r.u - l.u);
+    if (num <= 0.0) return {l.u + 2.0 * cl0 / (g - 1.0), r.u - 2.0 * cr0 / (g - 1.0), floor};  // vacuum forms
+    P = std::pow(num / (cl0 / std::pow(l.P + pinf, z) + cr0 / std::pow(r.P + pinf, z)), 1.0 / z) - pinf;
+    if (P >= floor) {
+      u = 0.5 * (l.u + r.u) + 0.5 * (rarefaction_velocity_change(right_eos, r, P) - rarefaction_velocity_change(left_eos, l, P));
+      return {u, u, P};
+    }
+  }
+  if (P >= floor) return {u, u, P};
+  // Each side follows its own outgoing characteristic down to the floor pressure.
+  return {l.u + (l.P - floor) / zl, r.u - (r.P - floor) / zr, floor};
+}
+
+namespace {
+
+struct Characteristics {
+  double w0, wp, wm;
+};
+
+Characteristics to_characteristics(const std::array<double, 3>& d, double K, double Z) {
+  return {d[2] + K * d[0], d[2] + Z * d[1], d[2] - Z * d[1]};
+}
+
+std::array<double, 3> from_characteristics(const Characteristics& w, double K, double Z) {
+  const double dP = 0.5 * (w.wp + w.wm);
+  return {(w.w0 - dP) / K, (w.wp - w.wm) / (2.0 * Z), dP};
+}
+
+bool valid(const Eos& eos, const FaceState& s) { return is_valid_state(eos, s.P, s.V) && std::isfinite(s.u); }
+
+}  // namespace
+
+ConservativeCounters conservative_step_1d(Particles<1>& p, const std::vector<Eos>& materials, const Box<1>& box,
+                                          const std::array<BoundaryKind, 2>& boundary, double vacuum_pressure,
+                                          double dt, ConservativeOrder order, Limiter limiter,
+                                          ConservativeScratch& s) {
+  const std::size_t n = p.size();
+  ConservativeCounters counters;
+  if (n == 0) return counters;
+  const bool periodic = box.periodic[0];
+  s.order.resize(n);
+  std::iota(s.order.begin(), s.order.end(), 0);
+  std::sort(s.order.begin(), s.order.end(), [&](std::int32_t a, std::int32_t b) { return p.x[a][0] < p.x[b][0]; });
+  s.start.resize(n);
+  for (std::size_t i = 0; i < n; ++i) s.start[i] = {p.V[i], p.u[i][0], p.P[i]};
+  auto eos_of = [&](std::size_t i) -> const Eos& { return materials[p.material[i]]; };
+
+  // Slopes (differences per cell) and the half-step predictor; zero slopes at the first order.
+  auto reconstruct = [&](ConservativeOrder q) {
+    s.slope.assign(n, {0.0, 0.0, 0.0});
+    s.predicted = s.start;
+    if (q == ConservativeOrder::First) return;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (!periodic && (k == 0 || k + 1 == n)) continue;
+      const std::size_t i = s.order[k], il = s.order[(k + n - 1) % n], ir = s.order[(k + 1) % n];
+      const FaceState& w = s.start[i];
+      const std::array<double, 3> dm{w.V - s.start[il].V, w.u - s.start[il].u, w.P - s.start[il].P};
+      const std::array<double, 3> dp{s.start[ir].V - w.V, s.start[ir].u - w.u, s.start[ir].P - w.P};
+      const double K = bulk_modulus_K(eos_of(i), w.P, w.V), Z = std::sqrt(K);
+      const Characteristics a = to_characteristics(dm, K, Z), b = to_characteristics(dp, K, Z);
+      Characteristics c;
+      if (q == ConservativeOrder::BeamWarming) {
+        c = {0.5 * (a.w0 + b.w0), a.wp, b.wm};  // each wave's upwind difference
+      } else {
+        c = {limited_slope(limiter, a.w0, b.w0), limited_slope(limiter, a.wp, b.wp), limited_slope(limiter, a.wm, b.wm)};
+      }
+      const std::array<double, 3> d = from_characteristics(c, K, Z);
+      const double f = 0.5 * dt / p.m[i];
+      const FaceState pred{w.V + f * d[1], w.u - f * d[2], w.P - f * K * d[1]};
+      const FaceState lo{pred.V - 0.5 * d[0], pred.u - 0.5 * d[1], pred.P - 0.5 * d[2]};
+      const FaceState hi{pred.V + 0.5 * d[0], pred.u + 0.5 * d[1], pred.P + 0.5 * d[2]};
+      // A slope that would make a face state invalid is dropped (first order for this particle).
+      if (valid(eos_of(i), pred) && valid(eos_of(i), lo) && valid(eos_of(i), hi)) {
+        s.slope[i] = d;
+        s.predicted[i] = pred;
+      }
+    }
+  };
+  auto face_left_of = [&](std::size_t i) {  // state at the particle's low face
+    const auto& d = s.slope[i];
+    const FaceState& w = s.predicted[i];
+    return FaceState{w.V - 0.5 * d[0], w.u - 0.5 * d[1], w.P - 0.5 * d[2]};
+  };
+  auto face_right_of = [&](std::size_t i) {
+    const auto& d = s.slope[i];
+    const FaceState& w = s.predicted[i];
+    return FaceState{w.V + 0.5 * d[0], w.u + 0.5 * d[1], w.P + 0.5 * d[2]};
+  };
+  // Face k lies between order[k-1] and order[k]; faces 0 and n are the box ends.
+  auto boundary_face = [&](int side) -> FaceFlux {
+    const std::size_t i = side == 0 ? s.order[0] : s.order[n - 1];
+    const FaceState w = side == 0 ? face_left_of(i) : face_right_of(i);
+    const Eos& eos = eos_of(i);
+    switch (boundary[side]) {
+      case BoundaryKind::Wall: {
+        const FaceState mirror{w.V, -w.u, w.P};
+        return side == 0 ? lagrangian_riemann(mirror, eos, w, eos) : lagrangian_riemann(w, eos, mirror, eos);
+      }
+      case BoundaryKind::FreeSurface: {
+        // The particle expands into the vacuum pressure through a rarefaction (exact front speed
+        // u + 2c/(gamma-1) for a gas into P = 0), or is compressed through an acoustic wave.
+        const double du = w.P > vacuum_pressure ? -rarefaction_velocity_change(eos, w, vacuum_pressure)
+                                                : (w.P - vacuum_pressure) * w.V / sound_speed(eos, w.P, w.V);
+        const double u = side == 0 ? w.u - du : w.u + du;
+        return {u, u, vacuum_pressure};
+      }
+      case BoundaryKind::Outflow:
+      case BoundaryKind::Periodic: return {w.u, w.u, w.P};
+    }
+    return {w.u, w.u, w.P};
+  };
+  auto fluxes = [&]() {
+    s.face.resize(n + 1);
+    for (std::size_t k = 1; k < n; ++k) {
+      const std::size_t il = s.order[k - 1], ir = s.order[k];
+      s.face[k] = lagrangian_riemann(face_right_of(il), eos_of(il), face_left_of(ir), eos_of(ir));
+    }
+    if (periodic) {
+      const std::size_t il = s.order[n - 1], ir = s.order[0];
+      s.face[0] = s.face[n] = lagrangian_riemann(face_right_of(il), eos_of(il), face_left_of(ir), eos_of(ir));
+    } else {
+      s.face[0] = boundary_face(0);
+      s.face[n] = boundary_face(1);
+    }
+  };
+  // Conservative update into s.V/u/P; returns the number of invalid particles.
+  auto update = [&]() {
+    s.V.resize(n);
+    s.u.resize(n);
+    s.P.resize(n);
+    std::int64_t invalid = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      const std::size_t i = s.order[k];
+      const FaceFlux& lo = s.face[k];
+      const FaceFlux& hi = s.face[k + 1];
+      const FaceState& w = s.start[i];
+      const Eos& eos = eos_of(i);
+      const double f = dt / p.m[i];
+      const double E = internal_energy(eos, w.P, w.V) + 0.5 * w.u * w.u - f * (hi.P * hi.u_left - lo.P * lo.u_right);
+      const double V = w.V + f * (hi.u_left - lo.u_right);
+      const double u = w.u - f * (hi.P - lo.P);
+      s.V[i] = V;
+      s.u[i] = u;
+      s.P[i] = pressure_from_internal_energy(eos, E - 0.5 * u * u, V);
+      if (!(is_valid_state(eos, s.P[i], V) && std::isfinite(u))) ++invalid;
+    }
+    return invalid;
+  };
+
+  reconstruct(order);
+  fluxes();
+  std::int64_t invalid = update();
+  if (invalid > 0 && order != ConservativeOrder::First) {
+    counters.lowered_to_first_order += invalid;
+    reconstruct(ConservativeOrder::First);
+    fluxes();
+    invalid = update();
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!(is_valid_state(eos_of(i), s.P[i], s.V[i]) && std::isfinite(s.u[i]))) {
+      ++counters.kept_old_state;
+      continue;
+    }
+    p.V[i] = s.V[i];
+    p.u[i][0] = s.u[i];
+    p.P[i] = s.P[i];
+  }
+  // Each particle moves with the mean of its two face velocities. The faces then telescope:
+  // x_{i+1} - x_i - m (V_i + V_{i+1}) / 2 is invariant, so positions stay consistent with the
+  // volumes and particles cannot cross while V > 0.
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::size_t i = s.order[k];
+    p.x[i][0] += 0.5 * dt * (s.face[k].u_right + s.face[k + 1].u_left);
+    p.x[i] = box.wrap(p.x[i]);
+  }
+  return counters;
+}
+
+}  // namespace lpm

@@ -1,0 +1,83 @@
+#pragma once
+// The conservative form of the 1D LP scheme, for flows with shocks.
+//
+// Why: the particle form of METHOD.md section 2 advances V, u and P with WLS derivatives
+// weighted by each particle's own V. Across a shock those weights do not telescope, so mass,
+// momentum and energy are not conserved there and shocks converge to the wrong state (Sod with
+// first-order upwind: P* stalls at 0.3058 against 0.3031, u* at 0.923 against 0.9275, from
+// 800 to 1600 particles, whether P, V or the total energy is the advanced variable).
+//
+// In 1D, V f_x = f_m in the mass coordinate m, so the same upwind scheme can be written in flux
+// form between consecutive particles (the faces of the Lagrangian cells), with equal masses:
+//   V_i += dt/m (u*_{i+1/2} - u*_{i-1/2})
+//   u_i -= dt/m (P*_{i+1/2} - P*_{i-1/2})
+//   E_i -= dt/m ((P u)*_{i+1/2} - (P u)*_{i-1/2}),   E = e + u^2/2,  P_i from e(P, V) = E - u^2/2
+// with (u*, P*) from the acoustic Riemann solver at each face. With impedances Z = rho c taken
+// from the particles this is the first-order upwind LP scheme of section 2 on uniform spacing
+// (its u_t = -V/2 (P_xl + P_xr) + c/2 (u_xr - u_xl) is -(P*_r - P*_l)/m); the impedances are
+// raised to two-shock (Dukowicz) values Z = rho (c + (gamma + 1)/2 max(0, compression)) so that
+// strong shocks (Toro 3, pressure ratio 1e5) get the right speed.
+//
+// Second order: MUSCL-Hancock in the mass coordinate. Slopes of (V, u, P) per particle are
+// limited in the characteristic variables of the particle (w0 = P + K V, w+- = P +- Z u), the
+// same characteristics the particle form upwinds; a half-step predictor from the slopes; face
+// states from the predicted values plus or minus half a slope. The unlimited variant takes
+// each characteristic's upwind difference as its slope (w+ from the left, w- from the right,
+// w0 centred), which is Beam-Warming on linear advection; the limited one applies the limiter of
+// Upwind.hpp to the two one-sided differences. Boundary particles (walls, free surfaces,
+// outflow) use zero slopes, which keeps the boundary fluxes first order.
+//
+// Boundary faces: wall u* = 0; free surface P* = P_vacuum; outflow copies the particle
+// (transmissive); periodic connects the last particle to the first.
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "eos/Eos.hpp"
+#include "geometry/Box.hpp"
+#include "particles/Particles.hpp"
+#include "scheme/Upwind.hpp"
+
+namespace lpm {
+
+// Star state of the Lagrangian Riemann problem between a left and a right particle.
+// u_left is the face velocity seen by the particle on the left of the face, u_right by the one on
+// the right: equal unless P* hit the floor and the two sides separate (a vacuum gap opens).
+struct FaceFlux {
+  double u_left, u_right, P;
+};
+
+struct FaceState {
+  double V, u, P;
+};
+
+// Two-shock acoustic solver: impedances Z = rho (c + (gamma + 1)/2 max(0, compression)),
+// iterated from the acoustic values; P* is not allowed below the lower of the two pressure
+// floors (vacuum forms when the sides separate faster than they can fill the gap).
+FaceFlux lagrangian_riemann(const FaceState& left, const Eos& left_eos, const FaceState& right,
+                            const Eos& right_eos);
+
+enum class ConservativeOrder { First, BeamWarming, Limited };
+
+struct ConservativeCounters {
+  std::int64_t lowered_to_first_order = 0;  // second-order step invalid somewhere: redone at first order
+  std::int64_t kept_old_state = 0;          // first order invalid too: those particles unchanged
+};
+
+// Scratch reused between steps.
+struct ConservativeScratch {
+  std::vector<std::int32_t> order;  // particle indices sorted by x
+  std::vector<FaceState> start, predicted;
+  std::vector<std::array<double, 3>> slope;  // dV, du, dP per particle (differences per cell)
+  std::vector<FaceFlux> face;                // face k between order[k-1] and order[k]; n + 1 faces
+  std::vector<double> V, u, P;
+};
+
+// Advances x, V, u_x, P of all particles by dt; positions move with the mean velocity of their
+// two faces (see the .cpp), which keeps them ordered along x.
+ConservativeCounters conservative_step_1d(Particles<1>& p, const std::vector<Eos>& materials, const Box<1>& box,
+                                          const std::array<BoundaryKind, 2>& boundary, double vacuum_pressure,
+                                          double dt, ConservativeOrder order, Limiter limiter,
+                                          ConservativeScratch& scratch);
+
+}  // namespace lpm

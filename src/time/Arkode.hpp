@@ -1,0 +1,116 @@
+#pragma once
+// Explicit Runge-Kutta integration of a generic ODE y' = f(t, y) with SUNDIALS ARKODE (ERKStep,
+// or ARKStep in explicit mode). Knows nothing about particles: the caller packs its state into a
+// flat vector of doubles. SUNDIALS stays out of this header.
+//
+// Workarounds for SUNDIALS 6.4.1 (METHOD.md section 6), applied always:
+//  - a post-step hook is installed, which makes ERKStep re-evaluate f at the start of each step
+//    (tables with c_s = 1 that are not FSAL are wrong otherwise, upstream issue 311);
+//  - the stop time is set before every evolve, so output times are hit exactly;
+//  - the stability bound does not cover ARKODE's first step, so the first step is capped by
+//    stable_dt(t0, y0) here.
+#include <cstddef>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace lpm {
+
+struct OdeSystem {
+  std::size_t size = 0;
+  // 0 on success; > 0 a recoverable failure (e.g. an invalid stage state: the step is retried
+  // with a quarter of its size); < 0 unrecoverable (integration stops).
+  std::function<int(double t, std::span<const double> y, std::span<double> ydot)> rhs;
+  // Optional: the largest stable step at (t, y) (a CFL bound, CFL number included).
+  std::function<double(double t, std::span<const double> y)> stable_dt;
+  // Optional: called once at the start of every step with the step's initial state, before any
+  // right-hand side or stable_dt evaluation of that step (e.g. to rebuild neighbour lists).
+  std::function<void(double t, std::span<const double> y)> begin_step;
+};
+
+// Step-size modes: fixed_dt set -> fixed steps; cfl_fixed -> every step is stable_dt(t, y) of its
+// start; neither -> adaptive (rtol, atol, controller), capped by stable_dt when given.
+// The last step before an output time is shortened to land on it in every mode.
+struct ArkodeOptions {
+  std::string stepper = "erk";     // "erk" (ERKStep) | "ark_explicit" (ARKStep, explicit only)
+  std::string table = "SSP_RK3";   // one of arkode_table_names()
+  std::optional<double> fixed_dt;
+  bool cfl_fixed = false;
+  double rtol = 1e-6;
+  double atol = 1e-9;
+  std::string controller = "pid";  // one of arkode_controller_names()
+  std::optional<double> safety;    // unset: ARKODE's default
+  std::optional<double> growth;    // largest step growth factor; unset: ARKODE's default
+  std::optional<double> initial_dt;
+  long max_steps = 10000000;       // over the integrator's lifetime
+  bool record_history = true;      // ArkodeStats::history, 24 bytes per step
+};
+
+struct DtRecord {
+  double t;             // start of the accepted step
+  double dt;            // its size
+  int failed_attempts;  // attempts rejected before it (error test or recoverable f failure)
+};
+
+struct ArkodeStats {
+  long steps = 0;
+  long attempts = 0;
+  long rhs_evaluations = 0;
+  long error_test_failures = 0;
+  long stability_limited_steps = 0;  // steps whose size was set by stable_dt
+  long accuracy_limited_steps = 0;   // adaptive steps whose size was set by the error controller
+  long rhs_recoveries = 0;           // steps retried smaller after a recoverable f failure
+  std::vector<DtRecord> history;     // every accepted step, if ArkodeOptions::record_history
+};
+
+struct EvolveResult {
+  int flag = 0;           // ARKODE return flag: >= 0 success
+  std::string flag_name;  // e.g. "ARK_SUCCESS", "ARK_UNREC_RHSFUNC_ERR"
+  std::string message;    // empty on success, otherwise what went wrong and where
+  double t = 0.0;         // time reached; on failure the last accepted time, y holding its state
+  bool ok() const { return flag >= 0; }
+};
+
+class ArkodeIntegrator {
+ public:
+  // Throws std::invalid_argument for invalid options (unknown names, adaptive use of a table
+  // without embedding, cfl_fixed without stable_dt, y0 of the wrong size, ...) and
+  // std::runtime_error if SUNDIALS refuses the setup.
+  ArkodeIntegrator(OdeSystem system, std::span<const double> y0, double t0, const ArkodeOptions& options);
+  ~ArkodeIntegrator();
+  ArkodeIntegrator(ArkodeIntegrator&&) noexcept;
+  ArkodeIntegrator& operator=(ArkodeIntegrator&&) noexcept;
+
+  // Advances to exactly tout (>= the current time) and writes the state to y (size()).
+  // Never throws for failures of the integration or of the callbacks: they are reported.
+  EvolveResult evolve_to(double tout, std::span<double> y);
+
+  double time() const;
+  const ArkodeStats& stats() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+struct ArkodeTableInfo {
+  std::string name;
+  int order;           // q
+  int embedded_order;  // p; 0: no embedding, fixed steps only
+  int stages;
+};
+
+// Every exposed table: the built-in ERK tables of SUNDIALS 6.4 under their SUNDIALS names
+// without the ARKODE_ prefix, and SSP_RK2 (Heun, Euler embedded), SSP_RK3 (Shu-Osher, Heun
+// embedded), RK4 (classic, midpoint embedded: adaptive RK4 is controlled as order 2).
+const std::vector<ArkodeTableInfo>& arkode_tables();
+const std::vector<std::string>& arkode_table_names();
+const ArkodeTableInfo* find_arkode_table(std::string_view name);
+const std::vector<std::string>& arkode_stepper_names();
+const std::vector<std::string>& arkode_controller_names();
+
+}  // namespace lpm

@@ -1,0 +1,191 @@
+// Riemann problems with the conservative 1D form (scheme.form = "conservative"): Sod, Lax,
+// Toro 1-5 and a stiffened-gas tube from problems/, against the exact Riemann solution.
+// Each runs at three resolutions with first-order upwind and limited Beam-Warming (MUSCL-Hancock
+// in the mass coordinate); the unlimited schemes are for smooth flow and are not run on shocks.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "app/Run.hpp"
+#include "reference/ErrorNorms.hpp"
+#include "reference/ProblemReference.hpp"
+#include "scene/Setup.hpp"
+#include "time/NativeStepper.hpp"
+
+using namespace lpm;
+
+namespace {
+
+struct TubeResult {
+  double l1_density = 0.0;
+  double overshoot = 0.0;  // largest new extremum of rho, u or P, relative to that field's jump
+  std::int64_t invalid = 0;
+  std::size_t particles = 0;
+};
+
+// Largest excursion of a particle value beyond the exact solution's range over a window of
+// +-8 local spacings around it, relative to the field's range over the whole solution. The
+// window is wide enough that a shock smeared over a few particles is not counted as an extremum
+// and narrow enough that an over- or undershoot next to a shock is.
+double overshoot(const Particles<1>& p, const ReferenceSolution<1>& ref) {
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  auto fields = [](const ReferenceState<1>& s) { return std::array<double, 3>{s.density, s.velocity[0], s.pressure}; };
+  std::vector<std::array<double, 3>> wlo(p.size()), whi(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double w = 8.0 * p.m[i] * p.V[i];
+    wlo[i] = {1e300, 1e300, 1e300};
+    whi[i] = {-1e300, -1e300, -1e300};
+    for (int k = -32; k <= 32; ++k) {
+      Vec<1> x;
+      x[0] = p.x[i][0] + w * k / 32.0;
+      const auto f = fields(ref.at(x));
+      for (int q = 0; q < 3; ++q) {
+        wlo[i][q] = std::min(wlo[i][q], f[q]);
+        whi[i][q] = std::max(whi[i][q], f[q]);
+        lo[q] = std::min(lo[q], f[q]);
+        hi[q] = std::max(hi[q], f[q]);
+      }
+    }
+  }
+  double worst = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double v[3] = {1.0 / p.V[i], p.u[i][0], p.P[i]};
+    for (int q = 0; q < 3; ++q) {
+      const double range = hi[q] - lo[q];
+      if (range <= 0.0) continue;
+      worst = std::max(worst, std::max({0.0, v[q] - whi[i][q], wlo[i][q] - v[q]}) / range);
+    }
+  }
+  return worst;
+}
+
+TubeResult run_tube(const std::string& file, const std::string& method, double spacing) {
+  const ProblemSpec spec =
+      read_problem(std::string(LPM_PROBLEMS_DIR) + "/" + file,
+                   {"scheme.form=conservative", "scheme.method=" + method, fmt::format("particles.spacing={}", spacing)});
+  Scene<1> scene = build_scene<1>(spec);
+  NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
+  Particles<1>& p = scene.particles;
+  double t = 0.0;
+  while (t < spec.time.end_time) {
+    stepper.prepare(p);
+    double dt = stepper.stable_dt(p, 0.5);  // the issue's CFL
+    if (t + dt > spec.time.end_time) dt = spec.time.end_time - t;
+    stepper.step(p, dt);
+    t += dt;
+  }
+  const auto ref = make_reference<1>(spec, spec.time.end_time);
+  REQUIRE(ref);
+  TubeResult r;
+  r.particles = p.size();
+  std::vector<double> rho(p.size()), exact(p.size()), w(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    rho[i] = 1.0 / p.V[i];
+    exact[i] = ref->at(p.x[i]).density;
+    w[i] = p.m[i] * p.V[i];
+  }
+  r.l1_density = error_norms(std::span<const double>(rho), exact, w).L1;
+  r.overshoot = overshoot(p, *ref);
+  r.invalid = stepper.counters().lowered_to_first_order + stepper.counters().kept_old_state;
+  return r;
+}
+
+// Runs `levels` resolutions h0, h0/2, ...; checks no invalid states, the new-extremum bound, and
+// that the order over the last two doublings is at least min_order. One particle at the
+// contact lands on either side of the exact contact depending on its sub-cell position, so
+// single doublings scatter by +-0.3 (Lax limited: 0.66 then 1.33); two doublings average it out.
+void check_ladder(const std::string& file, const std::string& method, double h0, int levels, double min_order,
+                  double max_overshoot) {
+  std::vector<double> e;
+  for (int k = 0; k < levels; ++k) {
+    const double h = h0 / (1 << k);
+    const TubeResult r = run_tube(file, method, h);
+    e.push_back(r.l1_density);
+    const double order = k > 0 ? std::log2(e[k - 1] / e[k]) : 0.0;
+    std::printf("%-30s %-22s N = %5zu  L1(rho) = %.3e  order %5.2f  overshoot %.2e  invalid %lld\n", file.c_str(),
+                method.c_str(), r.particles, r.l1_density, order, r.overshoot, static_cast<long long>(r.invalid));
+    INFO(file << " " << method << " h = " << h << " L1(rho) = " << r.l1_density);
+    CHECK(r.invalid == 0);
+    CHECK(r.overshoot <= max_overshoot);
+  }
+  const double order = 0.5 * std::log2(e[levels - 3] / e[levels - 1]);
+  INFO(file << " " << method << " order over the last two doublings " << order);
+  CHECK(order >= min_order);
+}
+
+}  // namespace
+
+const char* const kTubes[] = {"sod_1d.toml",   "lax_1d.toml",   "toro1_1d.toml", "toro3_1d.toml",
+                               "toro4_1d.toml", "toro5_1d.toml", "stiffened_shock_tube_1d.toml"};
+
+// Shocks cap the L1 order at 1 for every scheme (a shock is smeared over a fixed number of
+// particles; Lagrangian contacts are not smeared at all); the issue asks >= 0.8.
+// Limited runs: new extrema next to shocks stay below 10 % of the field's jump (measured at
+// most 7.3e-2, Toro 3 at 1600 particles; MUSCL schemes overshoot a few % at strong shocks).
+TEST_CASE("Conservative form: limited Beam-Warming on shock tubes, order >= 0.8, bounded extrema", "[shock]") {
+  for (const char* file : kTubes) check_ladder(file, "beam_warming_limited", 0.0025, 3, 0.8, 0.1);
+}
+
+// First-order upwind approaches order 1 slowly (0.7-0.8 between 400 and 1600 particles), so
+// its ladder goes two levels further. The upwind scheme is monotone; its extrema are not checked.
+TEST_CASE("Conservative form: upwind on shock tubes, order >= 0.8", "[shock][slow]") {
+  for (const char* file : kTubes) check_ladder(file, "upwind", 0.0025, 5, 0.8, 1e300);
+}
+
+// Toro 2 (two rarefactions, near vacuum at x = 0): the particles at the centre carry the
+// start-up entropy error of the impulsive expansion (P/rho^gamma up to 5x its exact 0.4 on the
+// last ~10 particles), and as they expand 50-fold they fill the star region, so the L1 error
+// of density stalls near 7e-4 (measured 1.96e-3, 1.22e-3, 1.06e-3, 6.9e-4 for 400..3200
+// particles, limited). Our second-order MUSCL grid solver stalls the same way (2.9e-3, 1.3e-3,
+// 8.3e-4, 7.0e-4 for 200..1600 cells): the order 0.8 of the other tubes is not reachable in this
+// norm. Tested instead: the error falls with every doubling, the state away from the centre
+// converges, and there are no invalid states.
+TEST_CASE("Conservative form: Toro 2 near vacuum", "[shock]") {
+  double previous = 1e300;
+  for (int k = 0; k < 3; ++k) {
+    const TubeResult r = run_tube("toro2_1d.toml", "beam_warming_limited", 0.0025 / (1 << k));
+    std::printf("toro2_1d.toml beam_warming_limited N = %5zu  L1(rho) = %.3e  overshoot %.2e\n", r.particles,
+                r.l1_density, r.overshoot);
+    CHECK(r.invalid == 0);
+    CHECK(r.l1_density < previous);
+    CHECK(r.overshoot <= 0.1);
+    previous = r.l1_density;
+  }
+}
+
+// Expansion of a gas at rest into vacuum: the outermost particle approaches the front
+// x = 2 c0 t / (gamma - 1) (0.2958 at t = 0.05). It is the centroid of a cell whose density
+// vanishes like (front - x)^(2/(gamma-1)), so it lags; measured lag 8.1e-2, 5.8e-2, 3.4e-2,
+// 1.1e-2 for 100..800 particles.
+TEST_CASE("Conservative form: expansion into vacuum reaches 2 c0 t / (gamma - 1)", "[shock]") {
+  const double exact = 2.0 * std::sqrt(1.4) / 0.4 * 0.05;
+  double previous = 1e300;
+  for (const double h : {0.005, 0.0025, 0.00125, 0.000625}) {
+    const ProblemSpec spec = read_problem(std::string(LPM_PROBLEMS_DIR) + "/vacuum_expansion_1d.toml",
+                                          {fmt::format("particles.spacing={}", h)});
+    Scene<1> scene = build_scene<1>(spec);
+    NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
+    Particles<1>& p = scene.particles;
+    double t = 0.0;
+    while (t < spec.time.end_time) {
+      stepper.prepare(p);
+      const double dt = std::min(stepper.stable_dt(p, 0.5), spec.time.end_time - t);
+      stepper.step(p, dt);
+      t += dt;
+    }
+    double front = -1e300;
+    for (const auto& x : p.x) front = std::max(front, x[0]);
+    const double lag = exact - front;
+    INFO("h = " << h << " front " << front << " exact " << exact);
+    CHECK(stepper.counters().kept_old_state == 0);
+    CHECK(lag > 0.0);  // a centroid cannot pass the front
+    CHECK(lag < previous);
+    previous = lag;
+  }
+  CHECK(previous < 0.05 * exact);  // 3.6 % measured at h = 0.000625
+}
