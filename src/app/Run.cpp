@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "io/output/AtomicFile.hpp"
 #include "io/output/Json.hpp"
@@ -13,6 +14,8 @@
 #include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
+#include "mol/SemiDiscretisation.hpp"
+#include "time/Arkode.hpp"
 #include "time/NativeStepper.hpp"
 
 namespace lpm {
@@ -77,62 +80,153 @@ std::string format_eta(double s) {
   return fmt::format("{:.1f}h", s / 3600);
 }
 
-template <int D>
-int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
-  const auto t_start = Clock::now();
-  Scene<D> scene = build_scene<D>(spec);
-  make_reference<D>(spec, 0.0);  // a reference the problem cannot have is bad input: fail before any output
-  Particles<D>& p = scene.particles;
-  const std::size_t n = p.size();
-  if (n == 0) throw ConfigError(fmt::format("{}: the fluid objects contain no particles", spec.path));
-
-  NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
-
-  std::filesystem::create_directories(dir);
-  RunMetadata meta;
-  meta.problem_text = spec.text;
-  meta.problem_path = spec.path;
-  meta.code_version = code_version();
-  meta.git_revision = git_revision();
-  meta.library_versions = library_versions();
-  for (const auto& k : spec.resolved) meta.scheme_parameters.emplace_back(k.path, k.value);
-  XdmfSeries series(dir);
-  int snapshot_index = 0;
-  double t_output = 0.0;
-  auto write = [&](const Particles<D>& state, double t, long step, const std::filesystem::path& file) {
-    const auto t0 = Clock::now();
-    const auto e = internal_energies(state, scene.materials);
-    SnapshotRecord rec = write_snapshot<D>(file, state, e, t, step, snapshot_index, meta, spec.output.fields);
-    t_output += seconds_since(t0);
-    return rec;
-  };
-  auto snapshot = [&](double t, long step) {
-    series.add(write(p, t, step, dir / snapshot_file_name(snapshot_index)));
-    ++snapshot_index;
-  };
-
+// What a time loop reports to the summary.
+struct LoopTotals {
   double t = 0.0;
-  long step = 0;
-  if (spec.output.initial_snapshot) snapshot(t, step);
-
-  const double t_end = spec.time.end_time;
-  std::size_t next_output = 0;
-  auto last_progress = Clock::now();
-  const auto t_loop = Clock::now();
-  double t_prepare = 0.0, t_step = 0.0;
+  long steps = 0;
+  std::int64_t rhs_evaluations = 0, rejected_steps = 0, lowered_to_first_order = 0, kept_old_state = 0;
   std::string failure;
+  double loop_seconds = 0.0;                            // time in the step loop, for particle updates/s
+  std::vector<std::pair<std::string, double>> timings;  // seconds per component of the loop
+  JsonValue extra = JsonValue::object();                // integrator-specific statistics for summary.json
+};
+
+// Snapshots, the XDMF series and the run metadata of one output directory.
+template <int D>
+class RunOutput {
+ public:
+  RunOutput(const ProblemSpec& spec, const std::filesystem::path& dir, const std::vector<Eos>& materials)
+      : spec_(spec), dir_(dir), materials_(materials), series_(created(dir)) {
+    meta_.problem_text = spec.text;
+    meta_.problem_path = spec.path;
+    meta_.code_version = code_version();
+    meta_.git_revision = git_revision();
+    meta_.library_versions = library_versions();
+    for (const auto& k : spec.resolved) meta_.scheme_parameters.emplace_back(k.path, k.value);
+  }
+  void write(const Particles<D>& p, double t, long step, const std::filesystem::path& file) {
+    const auto t0 = Clock::now();
+    write_snapshot<D>(file, p, internal_energies(p, materials_), t, step, index_, meta_, spec_.output.fields);
+    seconds_ += seconds_since(t0);
+  }
+  void snapshot(const Particles<D>& p, double t, long step) {
+    const auto t0 = Clock::now();
+    series_.add(write_snapshot<D>(dir_ / snapshot_file_name(index_), p, internal_energies(p, materials_), t, step,
+                                  index_, meta_, spec_.output.fields));
+    seconds_ += seconds_since(t0);
+    ++index_;
+  }
+  const std::filesystem::path& dir() const { return dir_; }
+  int snapshots() const { return index_; }
+  double seconds() const { return seconds_; }
+
+ private:
+  static std::filesystem::path created(const std::filesystem::path& dir) {
+    std::filesystem::create_directories(dir);
+    return dir;
+  }
+  const ProblemSpec& spec_;
+  std::filesystem::path dir_;
+  const std::vector<Eos>& materials_;
+  RunMetadata meta_;
+  XdmfSeries series_;
+  int index_ = 0;
+  double seconds_ = 0.0;
+};
+
+// The progress line, at most every output.progress_seconds.
+class Progress {
+ public:
+  Progress(double every, double t_end) : every_(every), t_end_(t_end) {}
+  void report(long step, double t, double dt) {
+    if (every_ <= 0 || seconds_since(last_) < every_) return;
+    last_ = Clock::now();
+    const double elapsed = seconds_since(start_);
+    std::fprintf(stderr, "step %ld  t = %.6g  dt = %.3g  ETA %s\n", step, t, dt,
+                 format_eta(elapsed * (t_end_ - t) / std::max(t, 1e-300)).c_str());
+  }
+
+ private:
+  double every_, t_end_;
+  Clock::time_point start_ = Clock::now(), last_ = Clock::now();
+};
+
+template <int D>
+std::string bad_particle_message(const Particles<D>& p, std::size_t i, long step, double t) {
+  return fmt::format("unstable at step {}, t = {:.9g}: particle {} (id {}) has P = {:.6g}, V = {:.6g}, |u| = {:.6g}, x = ({})",
+                     step, t, i, p.id[i], p.P[i], p.V[i], p.u[i].norm(), fmt::join(p.x[i].data(), p.x[i].data() + D, ", "));
+}
+
+// DIR/surface.csv for problems with a free surface: per recorded step the distance of the surface
+// particles (those the boundary images found at the free surface) from the centre.
+template <int D>
+class SurfaceSeries {
+ public:
+  SurfaceSeries(const ProblemSpec& spec, const Particles<D>& p, const std::filesystem::path& dir)
+      : every_(spec.output.surface_every) {
+    bool free = false;
+    for (int k = 0; k < D; ++k) free |= spec.boundary[k][0] == BoundaryKind::FreeSurface || spec.boundary[k][1] == BoundaryKind::FreeSurface;
+    if (!free) return;
+    if (!spec.output.surface_center.empty()) {
+      center_ = to_vec<D>(spec.output.surface_center);
+    } else if (spec.geometry_alpha == 0) {
+      double mass = 0.0;
+      for (std::size_t i = 0; i < p.size(); ++i) center_ += p.m[i] * p.x[i], mass += p.m[i];
+      center_ /= mass;
+    }
+    file_ = std::fopen((dir / "surface.csv").c_str(), "w");
+    if (!file_) throw std::runtime_error(fmt::format("cannot write {}", (dir / "surface.csv").string()));
+    std::fprintf(file_, "t,mean_radius,min_radius,max_radius,particles\n");
+  }
+  ~SurfaceSeries() {
+    if (file_) std::fclose(file_);
+  }
+  SurfaceSeries(const SurfaceSeries&) = delete;
+  SurfaceSeries& operator=(const SurfaceSeries&) = delete;
+
+  bool active() const { return file_ != nullptr; }
+  bool due(long step) const { return file_ && step % every_ == 0; }
+  void record(double t, const Particles<D>& p, const std::vector<Index>& surface) {
+    if (!file_ || surface.empty()) return;
+    double sum = 0.0, lo = std::numeric_limits<double>::infinity(), hi = 0.0;
+    for (Index i : surface) {
+      const double r = (p.x[i] - center_).norm();
+      sum += r, lo = std::min(lo, r), hi = std::max(hi, r);
+    }
+    std::fprintf(file_, "%.17g,%.17g,%.17g,%.17g,%zu\n", t, sum / double(surface.size()), lo, hi, surface.size());
+  }
+
+ private:
+  long every_;
+  Vec<D> center_ = Vec<D>::Zero();
+  std::FILE* file_ = nullptr;
+};
+
+// The native LP stepper: CFL (or fixed) steps, shortened to land on output times.
+template <int D>
+LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out) {
+  NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
+  Particles<D>& p = scene.particles;
+  LoopTotals tot;
+  Progress progress(spec.output.progress_seconds, spec.time.end_time);
+  const double t_end = spec.time.end_time;
+  double& t = tot.t;
+  long step = 0;
+  double t_prepare = 0.0, t_step = 0.0;
   Particles<D> last_good;
   double t_last_good = 0.0;
   long step_last_good = 0;
   bool unstable = false;
-  while (next_output < spec.output.times.size()) {
+  SurfaceSeries<D> surface(spec, p, out.dir());
+  for (std::size_t next_output = 0; next_output < spec.output.times.size();) {
     if (step >= spec.time.max_steps) {
-      failure = fmt::format("reached time.max_steps = {} at t = {:.6g}", spec.time.max_steps, t);
+      tot.failure = fmt::format("reached time.max_steps = {} at t = {:.6g}", spec.time.max_steps, t);
       break;
     }
     auto t0 = Clock::now();
     stepper.prepare(p);
     t_prepare += seconds_since(t0);
+    if (surface.due(step)) surface.record(t, p, stepper.images().surface);
     double dt = spec.time.dt ? *spec.time.dt : stepper.stable_dt(p, spec.time.cfl);
     const double t_target = spec.output.times[next_output];
     bool lands = false;
@@ -143,7 +237,7 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
       dt = 0.5 * (t_target - t);  // avoid a sliver step before the output time
     }
     if (!(dt > 0) || !std::isfinite(dt) || dt < 1e-14 * t_end) {
-      failure = fmt::format("time step collapsed: dt = {:.3g} at step {}, t = {:.9g}", dt, step, t);
+      tot.failure = fmt::format("time step collapsed: dt = {:.3g} at step {}, t = {:.9g}", dt, step, t);
       break;
     }
     last_good = p;
@@ -156,65 +250,184 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
     ++step;
     if (const long bad = first_bad_particle(p, scene.materials); bad >= 0) {
       unstable = true;
-      const auto i = static_cast<std::size_t>(bad);
-      failure = fmt::format(
-          "unstable at step {}, t = {:.9g}: particle {} (id {}) has P = {:.6g}, V = {:.6g}, |u| = {:.6g}, x = ({})", step,
-          t, i, p.id[i], p.P[i], p.V[i], p.u[i].norm(), fmt::join(p.x[i].data(), p.x[i].data() + D, ", "));
+      tot.failure = bad_particle_message(p, static_cast<std::size_t>(bad), step, t);
       break;
     }
     if (lands) {
-      snapshot(t, step);
+      out.snapshot(p, t, step);
       ++next_output;
     }
-    if (spec.output.progress_seconds > 0 && seconds_since(last_progress) >= spec.output.progress_seconds) {
-      last_progress = Clock::now();
-      const double elapsed = seconds_since(t_loop);
-      std::fprintf(stderr, "step %ld  t = %.6g  dt = %.3g  ETA %s\n", step, t, dt,
-                   format_eta(elapsed * (t_end - t) / std::max(t, 1e-300)).c_str());
-    }
+    progress.report(step, t, dt);
+  }
+  if (surface.active() && tot.failure.empty()) {  // the final state's row (surface found afresh)
+    stepper.prepare(p);
+    surface.record(t, p, stepper.images().surface);
   }
   // The last good state: the one before the step that went unstable, or the current one when the
   // run stopped for another reason (max_steps, collapsing dt).
-  if (!failure.empty() && step > 0) {
+  if (!tot.failure.empty() && step > 0) {
     if (unstable)
-      write(last_good, t_last_good, step_last_good, dir / "last_good.h5");
+      out.write(last_good, t_last_good, step_last_good, out.dir() / "last_good.h5");
     else
-      write(p, t, step, dir / "last_good.h5");
+      out.write(p, t, step, out.dir() / "last_good.h5");
   }
+  const StepCounters& c = stepper.counters();
+  tot.steps = step;
+  tot.rhs_evaluations = c.sweeps;
+  tot.lowered_to_first_order = c.lowered_to_first_order;
+  tot.kept_old_state = c.kept_old_state;
+  tot.loop_seconds = t_prepare + t_step;
+  tot.timings = {{"neighbors_and_operators", t_prepare}, {"sweeps", t_step}};
+  JsonValue orders = JsonValue::array();
+  for (auto q : c.order_used) orders.push_back(static_cast<std::int64_t>(q));
+  tot.extra["wls_order_used_last_step"] = orders;
+  return tot;
+}
+
+MolOptions mol_options(const ProblemSpec& spec) {
+  MolOptions o;
+  o.spatial_order = static_cast<int>(spec.scheme.order);
+  o.limited = spec.scheme.limited;
+  o.search = search_method_from_name(spec.scheme.neighbor_search);
+  o.weight = weight_kind_from_string(spec.scheme.wls_weight);
+  o.support = std::max(spec.scheme.support, default_support(spec.dimension, o.spatial_order));
+  o.vacuum_pressure = spec.vacuum_pressure;
+  return o;
+}
+
+ArkodeOptions arkode_options(const ProblemSpec& spec) {
+  ArkodeOptions o;
+  o.stepper = spec.time.stepper;
+  o.table = spec.time.table;
+  o.fixed_dt = spec.time.dt;
+  o.cfl_fixed = !spec.time.dt && !spec.time.rtol;
+  if (spec.time.rtol) o.rtol = *spec.time.rtol;
+  o.atol = spec.time.atol;
+  o.controller = spec.time.controller;
+  o.safety = spec.time.safety;
+  o.growth = spec.time.growth;
+  o.initial_dt = spec.time.initial_dt;
+  o.max_steps = spec.time.max_steps;
+  return o;
+}
+
+// Method of lines: the upwind semi-discretisation (src/mol) integrated by ARKODE, landing exactly
+// on every output time. The dt history goes to DIR/dt_history.csv.
+template <int D>
+LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out) {
+  Particles<D>& p = scene.particles;
+  SemiDiscretisation<D> sd(scene.box, scene.boundary, scene.materials, p, mol_options(spec));
+  std::vector<double> y(sd.state_size());
+  sd.pack(p, y);
+  LoopTotals tot;
+  Progress progress(spec.output.progress_seconds, spec.time.end_time);
+  long begun = 0;
+  double t_begun = 0.0;
+  OdeSystem sys;
+  sys.size = y.size();
+  sys.rhs = [&sd](double t, std::span<const double> state, std::span<double> rate) { return sd.rhs(t, state, rate); };
+  if (!spec.time.dt)
+    sys.stable_dt = [&sd, &spec](double, std::span<const double> state) { return sd.stable_dt(state, spec.time.cfl); };
+  sys.begin_step = [&](double t, std::span<const double> state) {
+    sd.begin_step(state);
+    progress.report(begun++, t, t - t_begun);
+    t_begun = t;
+  };
+  const auto t_loop = Clock::now();
+  const double output_before = out.seconds();
+  ArkodeIntegrator integrator(std::move(sys), y, 0.0, arkode_options(spec));
+  for (const double t_target : spec.output.times) {
+    const EvolveResult r = integrator.evolve_to(t_target, y);
+    sd.unpack(y, p);
+    tot.t = r.t;
+    const long steps = integrator.stats().steps;
+    if (!r.ok()) {
+      tot.failure = fmt::format("ARKODE stopped at t = {:.9g} after {} steps: {} ({})", r.t, steps, r.message, r.flag_name);
+      out.write(p, r.t, steps, out.dir() / "last_good.h5");  // y holds the last accepted state
+      break;
+    }
+    if (const long bad = first_bad_particle(p, scene.materials); bad >= 0) {
+      tot.failure = bad_particle_message(p, static_cast<std::size_t>(bad), steps, r.t);
+      break;
+    }
+    out.snapshot(p, t_target, steps);
+  }
+  tot.loop_seconds = seconds_since(t_loop) - (out.seconds() - output_before);
+  const ArkodeStats& st = integrator.stats();
+  const MolCounters& mc = sd.counters();
+  tot.steps = st.steps;
+  tot.rhs_evaluations = st.rhs_evaluations;
+  tot.rejected_steps = st.attempts - st.steps;
+  tot.timings = {{"integrator_and_rhs", tot.loop_seconds}};
+  JsonValue a = JsonValue::object();
+  a["stepper"] = spec.time.stepper;
+  a["table"] = spec.time.table;
+  a["mode"] = spec.time.dt ? "fixed_dt" : spec.time.rtol ? "adaptive" : "cfl_fixed";
+  a["spatial_order"] = spec.scheme.order;
+  a["limited"] = spec.scheme.limited;
+  a["attempts"] = static_cast<std::int64_t>(st.attempts);
+  a["error_test_failures"] = static_cast<std::int64_t>(st.error_test_failures);
+  a["stability_limited_steps"] = static_cast<std::int64_t>(st.stability_limited_steps);
+  a["accuracy_limited_steps"] = static_cast<std::int64_t>(st.accuracy_limited_steps);
+  a["rhs_recoveries"] = static_cast<std::int64_t>(st.rhs_recoveries);
+  a["invalid_rhs_returns"] = mc.invalid_returns;
+  a["neighbor_list_builds"] = mc.list_builds;
+  a["neighbor_rebuilds_in_rhs"] = mc.rebuilds_in_rhs;
+  tot.extra["arkode"] = a;
+  std::string history = "t,dt,failed_attempts\n";
+  for (const DtRecord& h : st.history) history += fmt::format("{:.17g},{:.17g},{}\n", h.t, h.dt, h.failed_attempts);
+  write_file_atomically(out.dir() / "dt_history.csv", history);
+  return tot;
+}
+
+template <int D>
+int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
+  const auto t_start = Clock::now();
+  Scene<D> scene = build_scene<D>(spec);
+  make_reference<D>(spec, 0.0);  // a reference the problem cannot have is bad input: fail before any output
+  Particles<D>& p = scene.particles;
+  const std::size_t n = p.size();
+  if (n == 0) throw ConfigError(fmt::format("{}: the fluid objects contain no particles", spec.path));
+
+  RunOutput<D> out(spec, dir, scene.materials);
+  if (spec.output.initial_snapshot) out.snapshot(p, 0.0, 0);
+  const LoopTotals tot = spec.time.integrator == "arkode" ? arkode_loop<D>(spec, scene, out) : native_loop<D>(spec, scene, out);
+  const double t = tot.t;
+
   const auto t_errors = Clock::now();
   std::string reference_name;
-  JsonValue errors = failure.empty() ? error_json<D>(spec, p, t, reference_name) : JsonValue();
+  JsonValue errors = tot.failure.empty() ? error_json<D>(spec, p, t, reference_name) : JsonValue();
   const double t_reference = seconds_since(t_errors);
   const double wall = seconds_since(t_start);
+  const double updates_per_second = tot.loop_seconds > 0 ? double(n) * double(tot.steps) / tot.loop_seconds : 0.0;
 
-  const StepCounters& c = stepper.counters();
   JsonValue summary = JsonValue::object();
   summary["problem"] = spec.name;
-  summary["status"] = failure.empty() ? "ok" : "failed";
-  if (!failure.empty()) summary["failure"] = failure;
+  summary["status"] = tot.failure.empty() ? "ok" : "failed";
+  if (!tot.failure.empty()) summary["failure"] = tot.failure;
   summary["dimension"] = D;
   summary["scheme"] = spec.scheme.method;
   summary["integrator"] = spec.time.integrator;
-  summary["steps"] = static_cast<std::int64_t>(c.steps);
-  summary["rhs_evaluations"] = static_cast<std::int64_t>(c.sweeps);
-  summary["rejected_steps"] = 0;
+  summary["steps"] = static_cast<std::int64_t>(tot.steps);
+  summary["rhs_evaluations"] = tot.rhs_evaluations;
+  summary["rejected_steps"] = tot.rejected_steps;
   summary["wall_seconds"] = wall;
   summary["particles"] = static_cast<std::int64_t>(n);
-  const double loop_seconds = t_prepare + t_step;
-  summary["particle_updates_per_second"] = loop_seconds > 0 ? double(n) * double(c.steps) / loop_seconds : 0.0;
+  summary["particle_updates_per_second"] = updates_per_second;
   summary["final_time"] = t;
-  summary["snapshots"] = snapshot_index;
+  summary["snapshots"] = out.snapshots();
   JsonValue invalid = JsonValue::object();
-  invalid["lowered_to_first_order"] = static_cast<std::int64_t>(c.lowered_to_first_order);
-  invalid["kept_old_state"] = static_cast<std::int64_t>(c.kept_old_state);
+  invalid["lowered_to_first_order"] = tot.lowered_to_first_order;
+  invalid["kept_old_state"] = tot.kept_old_state;
   summary["invalid_states"] = invalid;
-  JsonValue orders = JsonValue::array();
-  for (auto q : c.order_used) orders.push_back(static_cast<std::int64_t>(q));
-  summary["wls_order_used_last_step"] = orders;
+  for (const auto& [key, value] : std::get<JsonValue::Object>(tot.extra.variant())) summary[key] = value;
   JsonValue timings = JsonValue::object();
-  timings["neighbors_and_operators"] = t_prepare;
-  timings["sweeps"] = t_step;
-  timings["output"] = t_output;
+  std::string timing_line;
+  for (const auto& [name, seconds] : tot.timings) {
+    timings[name] = seconds;
+    timing_line += fmt::format("{} {:.3g}, ", name, seconds);
+  }
+  timings["output"] = out.seconds();
   timings["reference_and_errors"] = t_reference;
   summary["timings"] = timings;
   summary["errors"] = errors;
@@ -228,17 +441,16 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
                               l1("pressure"), l1("density"), l1("velocity"));
   }
   std::fprintf(stderr,
-               "%s: %s at t = %.9g after %lld steps (%lld sweeps, %lld rejected), %zu particles\n"
-               "  wall %.3g s (neighbours+operators %.3g, sweeps %.3g, output %.3g, reference %.3g), "
-               "%.3g particle-updates/s\n"
+               "%s: %s at t = %.9g after %ld steps (%lld rhs evaluations, %lld rejected), %zu particles\n"
+               "  wall %.3g s (%soutput %.3g, reference %.3g), %.3g particle-updates/s\n"
                "  invalid states: %lld lowered to first order, %lld kept old state\n  %s\n  summary: %s\n",
-               spec.name.c_str(), failure.empty() ? "finished" : "FAILED", t, static_cast<long long>(c.steps),
-               static_cast<long long>(c.sweeps), 0LL, n, wall, t_prepare, t_step, t_output, t_reference,
-               loop_seconds > 0 ? double(n) * double(c.steps) / loop_seconds : 0.0,
-               static_cast<long long>(c.lowered_to_first_order), static_cast<long long>(c.kept_old_state),
+               spec.name.c_str(), tot.failure.empty() ? "finished" : "FAILED", t, tot.steps,
+               static_cast<long long>(tot.rhs_evaluations), static_cast<long long>(tot.rejected_steps), n, wall,
+               timing_line.c_str(), out.seconds(), t_reference, updates_per_second,
+               static_cast<long long>(tot.lowered_to_first_order), static_cast<long long>(tot.kept_old_state),
                errors_line.c_str(), (dir / "summary.json").c_str());
-  if (!failure.empty()) {
-    std::fprintf(stderr, "lpm: error: %s\n", failure.c_str());
+  if (!tot.failure.empty()) {
+    std::fprintf(stderr, "lpm: error: %s\n", tot.failure.c_str());
     return 1;
   }
   return 0;

@@ -13,6 +13,7 @@
 #include "io/config/ProblemConfig.hpp"
 #include "neighbors/NeighborSearch.hpp"
 #include "scene/Lattice.hpp"
+#include "time/Arkode.hpp"
 #include "wls/Options.hpp"
 #include "geometry/Shapes.hpp"
 
@@ -41,6 +42,9 @@ void print_info() {
   list("schemes:", lpm::scheme_method_names());
   list("limiters:", lpm::limiter_names());
   list("integrators:", lpm::integrator_names());
+  list("arkode steppers:", lpm::arkode_stepper_names());
+  list("arkode tables:", lpm::arkode_table_names());
+  list("arkode controllers:", lpm::arkode_controller_names());
   list("eos:", lpm::eos_type_names());
   list("geometries:", lpm::shape_kinds());
   list("lattices:", lpm::lattice_kinds());

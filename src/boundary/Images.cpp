@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "boundary/FreeSurface.hpp"
 #include "wls/Fit.hpp"
 
 namespace lpm {
@@ -18,6 +19,7 @@ void BoundaryImages<D>::clear() {
   velocity_offsets.assign(1, 0);
   velocity_fluid.clear();
   velocity_weights.clear();
+  surface.clear();
 }
 
 namespace {
@@ -120,6 +122,11 @@ void add_ghosts(const Particles<1>& fluid, int side, double depth, GhostVelocity
     }
     push_image(im, xg, s0, kind, 0);
   }
+  if (kind == ImageKind::Ghost) {
+    im.surface.push_back(static_cast<Index>(s0));
+    std::sort(im.surface.begin(), im.surface.end());
+    im.surface.erase(std::unique(im.surface.begin(), im.surface.end()), im.surface.end());
+  }
 }
 
 template <int D>
@@ -138,24 +145,33 @@ void build_images(const Particles<D>& fluid, const Box<D>& box,
                   const std::type_identity_t<BoundaryKinds<D>>& kinds, double depth, BoundaryImages<D>& images,
                   GhostVelocity ghost_velocity) {
   images.clear();
-  bool any_wall = false, any_free = false;
+  bool any_wall = false, any_free = false, any_outflow = false, any_periodic = false;
   for (int k = 0; k < D; ++k)
     for (int s = 0; s < 2; ++s) {
-      if (kinds[k][s] == BoundaryKind::Periodic) continue;
+      if (kinds[k][s] == BoundaryKind::Periodic) {
+        any_periodic = true;
+        continue;
+      }
       if (box.periodic[k])
         throw std::invalid_argument("build_images: axis " + std::to_string(k) +
                                     " is periodic in the box but has a wall or free side");
       any_wall |= kinds[k][s] == BoundaryKind::Wall;
-      any_free |= kinds[k][s] == BoundaryKind::FreeSurface || kinds[k][s] == BoundaryKind::Outflow;
+      any_free |= kinds[k][s] == BoundaryKind::FreeSurface;
+      any_outflow |= kinds[k][s] == BoundaryKind::Outflow;
     }
-  if (!any_wall && !any_free) return;
+  if (!any_wall && !any_free && !any_outflow) return;
   if (!(depth > 0.0)) throw std::invalid_argument("build_images: depth must be > 0");
   if constexpr (D > 1) {
-    if (any_free) throw std::invalid_argument("build_images: free and outflow sides are implemented in 1D only");
+    if (any_outflow) throw std::invalid_argument("build_images: outflow sides are implemented in 1D only");
+    if (any_free && any_periodic)
+      throw std::invalid_argument("build_images: a free surface in 2D/3D needs a box without periodic axes");
   }
   if (fluid.size() == 0) return;
   if (any_wall) add_mirrors<D>(fluid, box, kinds, depth, images);
-  if constexpr (D == 1) {
+  if constexpr (D > 1) {
+    if (any_free) add_surface_ghosts<D>(fluid, box, depth, ghost_velocity, images);
+  } else {
+    any_free |= any_outflow;
     if (any_free) {
       WlsWorkspace<1> workspace;
       for (int s = 0; s < 2; ++s)

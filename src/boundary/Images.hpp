@@ -12,13 +12,20 @@
 // Mirrors copy scalars and negate the velocity components normal to the walls they were
 // reflected across (a free-slip wall: even P and V, odd normal velocity).
 //
-// Free surfaces (1D only so far; D > 1 throws): the fluid is taken to be one interval. At a side
+// Free surfaces in 1D: the fluid is taken to be one interval. At a side
 // with kinds[0][side] == FreeSurface, the outermost particle gets ghosts continuing the chain at
 // its local spacing s (distance to its inner neighbour; m V when it is alone), at distances
 // s, 2s, ..., K s with K = max(1, floor(depth / s)). Ghosts carry P = P_vacuum, the outermost
 // particle's V, and a velocity interpolated from the fluid (GhostVelocity).
 //
-// Outflow sides (1D only so far) get ghosts placed in the same way, of kind Outflow, that copy the
+// Free surfaces in 2D and 3D: when any side is FreeSurface, the fluid's boundary wherever it is
+// (not only near that side) faces vacuum; the FreeSurface box sides themselves are open and
+// generate nothing. Surface particles are found by empty angular cones and get patches of ghosts,
+// thinned and removed where they would be too close to or inside the fluid (boundary/FreeSurface.hpp).
+// Mirrors of walls are built first and count as fluid there, so a fluid touching a wall gets no
+// ghosts facing it. Ghosts carry P = P_vacuum, their source's V, a velocity from the fluid.
+//
+// Outflow sides (1D only) get ghosts placed in the same way, of kind Outflow, that copy the
 // outermost particle's P and V and take its velocity like vacuum ghosts: a zero-gradient
 // (transmissive) condition.
 //
@@ -63,6 +70,9 @@ struct BoundaryImages {
   std::vector<Index> velocity_offsets{0};
   std::vector<Index> velocity_fluid;
   std::vector<double> velocity_weights;
+  // The fluid particles at a free surface, ascending: in 1D the outermost particle of each
+  // FreeSurface side; in 2D/3D those with an empty cone (the sources of ghost patches).
+  std::vector<Index> surface;
 
   std::size_t size() const { return x.size(); }
   void clear();
@@ -70,7 +80,7 @@ struct BoundaryImages {
 
 // Rebuilds `images` in place (its capacity is reused). Nothing is scanned when no side is Wall
 // or FreeSurface. Throws std::invalid_argument for depth <= 0, a Wall or FreeSurface side on a
-// periodic axis, or a FreeSurface side with D > 1.
+// periodic axis, an Outflow side with D > 1, or (D > 1, free surface) a periodic axis.
 template <int D>
 void build_images(const Particles<D>& fluid, const Box<D>& box,
                   const std::type_identity_t<BoundaryKinds<D>>& kinds, double depth, BoundaryImages<D>& images,

@@ -8,12 +8,13 @@
 #include <numbers>
 
 #include "reference/GridSolver.hpp"
+#include "reference/Noh.hpp"
+#include "reference/Sedov.hpp"
+#include "reference/VortexSolutions.hpp"
 #include "scene/Setup.hpp"
 
 namespace lpm {
 namespace {
-
-PrimitiveState primitive(const FluidState& s, int axis) { return {s.density, s.velocity.at(axis), s.pressure}; }
 
 // A 1D profile along `axis`, other velocity components taken from the initial state.
 template <int D>
@@ -21,6 +22,20 @@ ReferenceState<D> along(const PrimitiveState& s, int axis, const Vec<D>& backgro
   ReferenceState<D> r{s.rho, s.p, background_velocity};
   r.velocity[axis] = s.u;
   return r;
+}
+
+// Component of a state's velocity along the unit normal n.
+PrimitiveState primitive_along(const FluidState& s, const std::vector<double>& n) {
+  double u = 0.0;
+  for (std::size_t k = 0; k < n.size(); ++k) u += s.velocity.at(k) * n[k];
+  return {s.density, u, s.pressure};
+}
+
+// A radial profile about `centre`: u is the radial velocity.
+template <int D>
+ReferenceState<D> radial_state(const PrimitiveState& s, const Vec<D>& d) {
+  const double r = d.norm();
+  return {s.rho, s.p, r > 0 ? Vec<D>(d * (s.u / r)) : Vec<D>(Vec<D>::Zero())};
 }
 
 }  // namespace
@@ -39,8 +54,11 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
   // In radial geometry only a fluid at rest with uniform pressure is an exact solution.
   const bool radial = spec.geometry_alpha != 0;
   const bool at_rest = std::all_of(in.state.velocity.begin(), in.state.velocity.end(), [](double v) { return v == 0.0; });
+  const bool polytropic = std::holds_alternative<Polytropic>(f.eos);
   const bool exact_known = radial ? in.kind == "uniform" && at_rest
-                                  : in.kind == "uniform" || in.kind == "riemann" || in.kind == "sound_wave";
+                                  : in.kind == "uniform" || in.kind == "riemann" || in.kind == "sound_wave" ||
+                                        in.kind == "yee_vortex" || in.kind == "gresho_vortex" ||
+                                        (polytropic && (in.kind == "noh" || in.kind == "sedov"));
   if (want == "exact" && !exact_known)
     throw ConfigError(fmt::format("{}: reference.kind: initial kind \"{}\" has no exact solution{}; use \"grid\"",
                                   spec.path, in.kind, radial ? " in radial geometry" : ""));
@@ -52,12 +70,61 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
       ref.name = "exact_uniform";
       ref.at = [s](const Vec<D>&) { return s; };
     } else if (in.kind == "riemann") {
+      // The 1D solution in the coordinate d = normal . x - position. With a periodic profile the
+      // plane at d = +-period/2 has the states swapped: the mirror image of the same solution,
+      // sampled at the nearer plane (exact until the waves of neighbouring planes meet).
       auto sol = std::make_shared<ExactRiemannSolution>(
-          solve_riemann(primitive(in.state, in.axis), primitive(in.right, in.axis), mat));
-      const int axis = in.axis;
-      const double x0 = in.position;
+          solve_riemann(primitive_along(in.state, in.normal), primitive_along(in.right, in.normal), mat));
+      const Vec<D> n = to_vec<D>(in.normal);
+      const Vec<D> u_tangential = u0 - u0.dot(n) * n;
+      const double x0 = in.position, period = in.period;
       ref.name = "exact_riemann";
-      ref.at = [sol, axis, x0, t, u0](const Vec<D>& x) { return along<D>(sol->sample(x[axis], t, x0), axis, u0); };
+      ref.at = [sol, n, u_tangential, x0, period, t](const Vec<D>& x) {
+        double d = n.dot(x) - x0;
+        double sign = 1.0;
+        if (period > 0) {
+          d -= period * std::floor(d / period + 0.5);
+          if (std::abs(d) > 0.25 * period) {
+            d = -(d > 0 ? d - 0.5 * period : d + 0.5 * period);
+            sign = -1.0;
+          }
+        }
+        const PrimitiveState s = sol->sample(d, t, 0.0);
+        return ReferenceState<D>{s.rho, s.p, Vec<D>(u_tangential + sign * s.u * n)};
+      };
+    } else if (in.kind == "yee_vortex" || in.kind == "gresho_vortex") {
+      // Advected with the background velocity; the centre's nearest periodic image.
+      Box<D> box;
+      box.lo = to_vec<D>(spec.lo);
+      box.hi = to_vec<D>(spec.hi);
+      for (int k = 0; k < D; ++k) box.periodic[k] = spec.boundary[k][0] == BoundaryKind::Periodic;
+      const Vec<D> centre = to_vec<D>(in.center) + t * u0;
+      const bool yee = in.kind == "yee_vortex";
+      const YeeVortex yv{yee ? std::get<Polytropic>(f.eos).gamma : 0.0, in.state.density, in.state.pressure, in.strength};
+      const GreshoVortex gv{in.state.density, in.state.pressure, in.speed, in.radius};
+      ref.name = yee ? "exact_yee_vortex" : "exact_gresho_vortex";
+      ref.at = [=](const Vec<D>& x) {
+        const Vec<D> d = box.displacement(centre, x);
+        Vec<D> u = u0;
+        if constexpr (D >= 2) {  // the config allows vortices in 2D and 3D only
+          const VortexState s = yee ? yv.at(d[0], d[1]) : gv.at(d[0], d[1]);
+          u[0] += s.u;
+          u[1] += s.v;
+          return ReferenceState<D>{s.density, s.pressure, u};
+        }
+        return ReferenceState<D>{in.state.density, in.state.pressure, u};
+      };
+    } else if (in.kind == "noh") {
+      const NohSolution noh{std::get<Polytropic>(f.eos).gamma, in.state.density, in.speed, in.state.pressure, D};
+      const Vec<D> centre = to_vec<D>(in.center);
+      ref.name = "exact_noh";
+      ref.at = [=](const Vec<D>& x) { return radial_state<D>(noh.at((x - centre).norm(), t), x - centre); };
+    } else if (in.kind == "sedov") {
+      auto sedov = std::make_shared<SedovSolution>(std::get<Polytropic>(f.eos).gamma, D, in.energy, in.state.density,
+                                                   in.state.pressure);
+      const Vec<D> centre = to_vec<D>(in.center);
+      ref.name = "exact_sedov";
+      ref.at = [=](const Vec<D>& x) { return radial_state<D>(sedov->at((x - centre).norm(), t), x - centre); };
     } else {
       const double rho = in.state.density, P = in.state.pressure;
       const double c = sound_speed(f.eos, P, 1.0 / rho);

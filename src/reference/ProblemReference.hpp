@@ -1,7 +1,9 @@
 #pragma once
 // The exact or reference solution of a problem at time t, for error norms: exact for uniform
-// states, Riemann problems (valid until waves reach the box ends) and linear sound waves
-// (exact to O(amplitude^2)); a fine-grid PLM-HLLC-RK3 solution for the Gaussian pulse (1D, or radial
+// states, Riemann problems along any normal (the 1D solution of the normal coordinate, valid
+// until waves reach the box ends or each other), linear sound waves (exact to O(amplitude^2)),
+// the Yee and Gresho vortices (advected with the background velocity), Noh and Sedov
+// (polytropic); a fine-grid PLM-HLLC-RK3 solution for the Gaussian pulse (1D, or radial
 // with the cylindrical/spherical source terms in 2D/3D when the box is not periodic).
 #include <functional>
 #include <optional>
@@ -21,7 +23,8 @@ struct ReferenceState {
 
 template <int D>
 struct ReferenceSolution {
-  std::string name;  // "exact_uniform", "exact_riemann", "linear_sound_wave", "grid_plm_hllc_<cells>"
+  std::string name;  // "exact_uniform", "exact_riemann", "linear_sound_wave", "exact_yee_vortex",
+                     // "exact_gresho_vortex", "exact_noh", "exact_sedov", "grid_plm_hllc_<cells>"
   std::function<ReferenceState<D>(const Vec<D>&)> at;
 };
 

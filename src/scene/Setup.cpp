@@ -1,5 +1,7 @@
 #include "scene/Setup.hpp"
 
+#include "reference/VortexSolutions.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -31,9 +33,38 @@ void collect_parts(const ShapeSpec& s, std::vector<PrimitiveShape<D>>& out) {
 // Mass per unit angle of the uniform cell [r - h/2, r + h/2] (cut at the axis) of a particle at
 // radius r in radial geometry: rho (r_+^(a+1) - r_-^(a+1)) / (a+1), so that m V is the cell's
 // exact volume per unit angle and the masses of a uniform fluid sum to its exact mass.
+// Sedov: the energy E goes, as a uniform internal energy per volume, into the particles within
+// `radius` of the centre, P = P_ambient + (gamma - 1) E / (sum of their volumes m V); using their
+// own volumes rather than the ball's makes the deposited energy exactly E at any resolution.
+template <int D>
+void deposit_blast_energy(Particles<D>& p, std::size_t first, const InitialSpec& in, const Eos& eos,
+                          const std::string& path, std::size_t fluid) {
+  const Vec<D> c = to_vec<D>(in.center);
+  double volume = 0.0;
+  for (std::size_t i = first; i < p.size(); ++i)
+    if ((p.x[i] - c).norm() < in.radius) volume += p.m[i] * p.V[i];
+  if (!(volume > 0.0))
+    throw ConfigError(fmt::format("{}: fluid.{}.initial.radius: no particle lies within {} of the centre", path, fluid,
+                                  in.radius));
+  // For both EOS the internal energy per volume at fixed V is P/(gamma - 1) plus a constant.
+  const double gamma = std::visit([](const auto& e) { return e.gamma; }, eos);
+  for (std::size_t i = first; i < p.size(); ++i)
+    if ((p.x[i] - c).norm() < in.radius) p.P[i] += (gamma - 1.0) * in.energy / volume;
+}
+
 double shell_mass(int alpha, double rho, double r, double h) {
   const double lo = std::max(0.0, r - 0.5 * h), hi = r + 0.5 * h;
   return rho * (std::pow(hi, alpha + 1) - std::pow(lo, alpha + 1)) / (alpha + 1);
+}
+
+// Riemann problems: whether x lies on the right side of the discontinuity plane normal . x =
+// position (of the nearest one, for a profile periodic along the normal).
+template <int D>
+bool riemann_right_side(const InitialSpec& in, const Vec<D>& x) {
+  double d = -in.position;
+  for (int k = 0; k < D; ++k) d += in.normal[k] * x[k];
+  if (in.period > 0) d -= in.period * std::floor(d / in.period + 0.5);
+  return d >= 0.0;
 }
 
 }  // namespace
@@ -55,7 +86,7 @@ InitialState<D> initial_state(const InitialSpec& in, const Eos& eos, const Vec<D
   if (in.kind == "gaussian_pulse") {
     st.pressure += in.amplitude * std::exp(-in.width * (x - to_vec<D>(in.center)).squaredNorm());
   } else if (in.kind == "riemann") {
-    if (x[in.axis] >= in.position) {
+    if (riemann_right_side<D>(in, x)) {
       st.density = in.right.density;
       st.pressure = in.right.pressure;
       st.velocity = to_vec<D>(in.right.velocity);
@@ -67,7 +98,24 @@ InitialState<D> initial_state(const InitialSpec& in, const Eos& eos, const Vec<D
     st.velocity[in.axis] += c * s;
     st.pressure += c * c * st.density * s;
     st.density *= 1.0 + s;
+  } else if (in.kind == "yee_vortex" || in.kind == "gresho_vortex") {
+    if constexpr (D >= 2) {  // the config allows vortices in 2D and 3D only
+      const Vec<D> d = x - to_vec<D>(in.center);
+      const VortexState s =
+          in.kind == "yee_vortex"
+              ? YeeVortex{std::get<Polytropic>(eos).gamma, in.state.density, in.state.pressure, in.strength}.at(d[0], d[1])
+              : GreshoVortex{in.state.density, in.state.pressure, in.speed, in.radius}.at(d[0], d[1]);
+      st.density = s.density;
+      st.pressure = s.pressure;
+      st.velocity[0] += s.u;
+      st.velocity[1] += s.v;
+    }
+  } else if (in.kind == "noh") {
+    const Vec<D> d = x - to_vec<D>(in.center);
+    const double r = d.norm();
+    if (r > 0) st.velocity = -in.speed / r * d;
   }
+  // sedov: the ambient state here; build_scene deposits the energy (it needs the particle volumes).
   return st;
 }
 
@@ -98,6 +146,7 @@ Scene<D> build_scene(const ProblemSpec& spec) {
     std::vector<Part> parts{{fs.spacing, 0}};
     if (in.kind == "riemann" && in.equal_mass)
       parts = {{fs.spacing, -1}, {fs.spacing * std::pow(in.state.density / in.right.density, 1.0 / D), +1}};
+    const bool axis_plane = in.kind == "riemann" && in.period == 0 && in.normal[in.axis] == 1.0;
     for (Part part : parts) {
       // A box is split at the discontinuity and each side gets its own lattice, with its spacing
       // rounded to a whole number of cells along the axis: the discontinuity is then a cell face
@@ -105,17 +154,22 @@ Scene<D> build_scene(const ProblemSpec& spec) {
       // this: its particles move with their faces, so a misplaced first particle would offset
       // the contact for all time (Lax: L1 of density stalled at 4e-4).
       Shape<D> part_shape = shape;
-      if (const auto* box = std::get_if<BoxShape<D>>(&shape);
-          box && part.side != 0 && in.position > box->lo[in.axis] && in.position < box->hi[in.axis]) {
+      const auto* box = std::get_if<BoxShape<D>>(&shape);
+      if (box && part.side != 0 && axis_plane && in.position > box->lo[in.axis] && in.position < box->hi[in.axis]) {
         BoxShape<D> clipped = *box;
         (part.side < 0 ? clipped.hi : clipped.lo)[in.axis] = in.position;
         const double L = clipped.hi[in.axis] - clipped.lo[in.axis];
         part.spacing = L / std::max(1.0, std::round(L / part.spacing));
         part_shape = clipped;
+      } else if (box && part.side != 0 && !axis_plane && scene.box.periodic[0]) {
+        // An oblique or periodic profile keeps each side's lattice whole: its spacing is rounded to
+        // a whole number of cells along x, so that it stays a lattice across the periodic seam.
+        const double L = box->hi[0] - box->lo[0];
+        part.spacing = L / std::max(1.0, std::round(L / part.spacing));
       }
       auto points = lattice_points<D>(lattice, part.spacing, part_shape);
       if (part.side != 0) {
-        std::erase_if(points, [&](const Vec<D>& x) { return (x[in.axis] >= in.position) != (part.side > 0); });
+        std::erase_if(points, [&](const Vec<D>& x) { return riemann_right_side<D>(in, x) != (part.side > 0); });
       }
       if (spec.particles.perturbation > 0) {
         perturb<D>(points, part.spacing,
@@ -129,6 +183,7 @@ Scene<D> build_scene(const ProblemSpec& spec) {
         for (std::size_t i = first; i < p.size(); ++i)
           p.m[i] = shell_mass(spec.geometry_alpha, 1.0 / p.V[i], p.x[i][0], part.spacing);
       }
+      if (in.kind == "sedov") deposit_blast_energy<D>(scene.particles, first, in, eos, spec.path, f);
     }
   }
   for (std::size_t i = 0; i < scene.particles.size(); ++i) {

@@ -58,6 +58,8 @@ class NativeStepper {
   void step(Particles<D>& p, double dt);
 
   const StepCounters& counters() const { return counters_; }
+  // The boundary images of the last prepare() (their `surface` lists the free-surface particles).
+  const BoundaryImages<D>& images() const { return images_; }
 
  private:
   void extend_fields(const Particles<D>& p, int axis);

@@ -329,7 +329,12 @@ TEST_CASE("no images without walls or free surfaces; invalid set-ups are rejecte
   CHECK(out[0] == p.P[0]);
 
   CHECK_THROWS_AS(build_images<2>(p, periodic, all_sides<2>(BoundaryKind::Wall), 0.3), std::invalid_argument);
-  CHECK_THROWS_AS(build_images<2>(p, unit_box<2>(), all_sides<2>(BoundaryKind::FreeSurface), 0.3),
+  CHECK_THROWS_AS(build_images<2>(p, unit_box<2>(), all_sides<2>(BoundaryKind::Outflow), 0.3),
+                  std::invalid_argument);
+  Box<2> periodic_y = unit_box<2>();
+  periodic_y.periodic = {false, true};
+  CHECK_THROWS_AS(build_images<2>(p, periodic_y, {{{BoundaryKind::FreeSurface, BoundaryKind::FreeSurface},
+                                                   {BoundaryKind::Periodic, BoundaryKind::Periodic}}}, 0.3),
                   std::invalid_argument);
   CHECK_THROWS_AS(build_images<2>(p, unit_box<2>(), all_sides<2>(BoundaryKind::Wall), 0.0), std::invalid_argument);
 }

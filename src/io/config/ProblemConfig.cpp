@@ -1,6 +1,7 @@
 #include "io/config/ProblemConfig.hpp"
 
 #include "scene/Lattice.hpp"
+#include "time/Arkode.hpp"
 
 #include <fmt/format.h>
 
@@ -8,6 +9,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <numbers>
 #include <sstream>
 
 namespace lpm {
@@ -26,7 +28,8 @@ const char* boundary_kind_name(BoundaryKind k) {
   return "?";
 }
 const std::vector<std::string>& initial_kind_names() {
-  static const std::vector<std::string> v{"uniform", "gaussian_pulse", "riemann", "sound_wave"};
+  static const std::vector<std::string> v{"uniform",    "gaussian_pulse", "riemann", "sound_wave",
+                                          "yee_vortex", "gresho_vortex",  "noh",     "sedov"};
   return v;
 }
 const std::vector<std::string>& scheme_method_names() {
@@ -50,7 +53,7 @@ const std::vector<std::string>& wls_weight_names() {
   return v;
 }
 const std::vector<std::string>& integrator_names() {
-  static const std::vector<std::string> v{"native"};
+  static const std::vector<std::string> v{"native", "arkode"};
   return v;
 }
 const std::vector<std::string>& output_field_names() {
@@ -131,11 +134,14 @@ int read_axis(const Section& s, const std::string& doc, int dim) {
   return static_cast<int>(axis);
 }
 
-FluidState read_state(const Section& s, int dim, const Eos& eos) {
+// at_rest: the kind sets the velocity itself (noh, sedov), so there is no velocity key.
+FluidState read_state(const Section& s, int dim, const Eos& eos, bool at_rest = false) {
   FluidState st;
   st.density = s.number("density", "Density rho = 1/V.");
   st.pressure = s.number("pressure", "Pressure.");
-  if (s.has("velocity")) {
+  if (at_rest) {
+    st.velocity.assign(dim, 0.0);
+  } else if (s.has("velocity")) {
     st.velocity = vec_of(s, "velocity", dim, "Velocity.");
   } else {
     st.velocity.assign(dim, 0.0);
@@ -161,8 +167,27 @@ InitialSpec read_initial(const Section& s, int dim, const Eos& eos) {
   } else if (in.kind == "riemann") {
     in.state = read_state(s.required_table("left"), dim, eos);
     in.right = read_state(s.required_table("right"), dim, eos);
-    in.position = s.number("position", 0.0, "Position of the discontinuity along axis.");
+    in.position = s.number("position", 0.0, "The discontinuity is the plane normal . x = position.");
+    s.require(!(s.has("normal") && s.has("axis")), "normal", "give either normal or axis, not both");
     in.axis = read_axis(s, "Axis normal to the discontinuity (0 = x).", dim);
+    if (s.has("normal")) {
+      in.normal = vec_of(s, "normal", dim, "Normal of the discontinuity plane (any length; normalised), e.g. [1, 1].");
+      double norm = 0.0;
+      for (double c : in.normal) norm += c * c;
+      norm = std::sqrt(norm);
+      s.require(norm > 0.0 && std::isfinite(norm), "normal", "must be a non-zero finite vector");
+      for (double& c : in.normal) c /= norm;
+      // An axis-aligned normal is that axis, so that the axis-only paths (box split) still apply.
+      for (int k = 0; k < dim; ++k)
+        if (in.normal[k] == 1.0) in.axis = k;
+    } else {
+      in.normal.assign(dim, 0.0);
+      in.normal[in.axis] = 1.0;
+    }
+    in.period = s.number("period", 0.0,
+                         "If > 0: the profile repeats along normal with this period, right state for "
+                         "(normal . x - position) mod period in [0, period/2) (for periodic boxes; 0: one plane).");
+    s.require(in.period >= 0.0, "period", "must be >= 0");
     in.equal_mass = s.boolean("equal_mass", true,
                               "Right-side spacing h (rho_left/rho_right)^(1/D), so all particles have equal mass.");
   } else if (in.kind == "sound_wave") {
@@ -172,6 +197,39 @@ InitialSpec read_initial(const Section& s, int dim, const Eos& eos) {
     in.wavelength = s.number("wavelength", "Wavelength (fit the periodic box).");
     s.require(in.wavelength > 0, "wavelength", "must be > 0");
     in.axis = read_axis(s, "Propagation axis.", dim);
+  } else if (in.kind == "yee_vortex") {
+    // Yee, Sandham & Djomehri (1999), J. Comput. Phys. 150, 199: isentropic, T = P/rho.
+    in.state = read_state(s, dim, eos);
+    s.require(dim >= 2, "kind", "yee_vortex needs dimension >= 2 (a column along z in 3D)");
+    s.require(std::holds_alternative<Polytropic>(eos), "kind", "yee_vortex needs a polytropic EOS");
+    in.strength = s.number("strength", 5.0, "Vortex strength beta: du = beta/(2 pi) exp((1 - r^2)/2) (-y, x).");
+    in.center = s.has("center") ? vec_of(s, "center", dim, "Initial centre of the vortex.") : std::vector<double>(dim, 0.0);
+    const double g = std::get<Polytropic>(eos).gamma;
+    const double dT = (g - 1.0) * in.strength * in.strength / (8.0 * g * std::numbers::pi * std::numbers::pi) * std::exp(1.0);
+    s.require(dT < in.state.pressure / in.state.density, "strength",
+              "the temperature T = P/rho would drop to zero in the core: lower strength or raise pressure/density");
+  } else if (in.kind == "gresho_vortex") {
+    // Gresho & Chan (1990), Int. J. Numer. Methods Fluids 11, 621.
+    in.state = read_state(s, dim, eos);
+    s.require(dim >= 2, "kind", "gresho_vortex needs dimension >= 2 (a column along z in 3D)");
+    in.speed = s.number("speed", 1.0, "Peak azimuthal speed U, reached at r = radius.");
+    in.radius = s.number("radius", 0.2, "Radius R of the peak: u_phi = U r/R (r < R), U (2 - r/R) (R <= r < 2R), 0 beyond.");
+    s.require(in.radius > 0, "radius", "must be > 0");
+    in.center = s.has("center") ? vec_of(s, "center", dim, "Centre of the vortex.") : std::vector<double>(dim, 0.0);
+  } else if (in.kind == "noh") {
+    // Noh (1987), J. Comput. Phys. 72, 78.
+    in.state = read_state(s, dim, eos, true);
+    in.speed = s.number("speed", 1.0, "Inflow speed towards the centre (cylindrical in 2D, spherical in 3D).");
+    s.require(in.speed > 0, "speed", "must be > 0");
+    in.center = s.has("center") ? vec_of(s, "center", dim, "Centre of the implosion.") : std::vector<double>(dim, 0.0);
+  } else if (in.kind == "sedov") {
+    // Sedov (1959) / Taylor (1950) point blast; exact solution in reference/Sedov.hpp.
+    in.state = read_state(s, dim, eos, true);
+    in.energy = s.number("energy", 1.0, "Blast energy E, added as internal energy to the particles within radius.");
+    s.require(in.energy > 0, "energy", "must be > 0");
+    in.radius = s.number("radius", "Radius of the energy deposit (must contain at least one particle).");
+    s.require(in.radius > 0, "radius", "must be > 0");
+    in.center = s.has("center") ? vec_of(s, "center", dim, "Centre of the blast.") : std::vector<double>(dim, 0.0);
   }
   return in;
 }
@@ -233,7 +291,7 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
     if ((p.boundary[k][0] == BoundaryKind::Periodic) != (p.boundary[k][1] == BoundaryKind::Periodic))
       bnd.fail(key, "periodic must apply to both sides");
     for (int s = 0; s < 2; ++s)
-      if (dim > 1 && (p.boundary[k][s] == BoundaryKind::FreeSurface || p.boundary[k][s] == BoundaryKind::Outflow))
+      if (dim > 1 && p.boundary[k][s] == BoundaryKind::Outflow)
         bnd.fail(key, fmt::format("\"{}\" sides are implemented in 1D only so far", sides[s]));
     reader.record(bnd.key_path(key), fmt::format("[\"{}\", \"{}\"]", sides[0], sides[1]), doc, false);
   }
@@ -244,6 +302,30 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   }
 
   p.vacuum_pressure = bnd.number("vacuum_pressure", 0.0, "Pressure of the ghost particles at free surfaces.");
+  p.free_surface = bnd.boolean(
+      "free_surface", false,
+      "2D/3D: the fluid's boundary, wherever it is, is a free surface against vacuum (ghosts at vacuum_pressure "
+      "fill the empty angular sectors around boundary particles). Box sides must then be \"free\" (open, far from "
+      "the fluid; at least one) or \"wall\". In 1D the surface is a box side: x = [..., \"free\"].");
+  if (dim == 1) {
+    bnd.require(!p.free_surface, "free_surface", "is for 2D/3D; in 1D give the free side: x = [..., \"free\"]");
+  } else {
+    bool any_free = false;
+    for (int k = 0; k < dim; ++k)
+      for (int s = 0; s < 2; ++s) {
+        const bool free = p.boundary[k][s] == BoundaryKind::FreeSurface;
+        any_free |= free;
+        if (free && !p.free_surface)
+          bnd.fail(axes[k], "a \"free\" side in 2D/3D needs boundary.free_surface = true (the free surface is the "
+                            "fluid's boundary, not the box side)");
+        if (p.free_surface && p.boundary[k][s] == BoundaryKind::Periodic)
+          bnd.fail("free_surface", fmt::format("is not implemented with periodic axes ({} is periodic)", axes[k]));
+      }
+    if (p.free_surface)
+      bnd.require(any_free, "free_surface",
+                  "needs at least one \"free\" box side (open to vacuum; a fluid in a box walled on every side is "
+                  "not supported)");
+  }
   const Section part = root.required_table("particles");
   p.particles.spacing = part.number("spacing", "Lattice spacing h (nearest-neighbour distance).");
   part.require(p.particles.spacing > 0, "spacing", fmt::format("must be > 0, got {}", p.particles.spacing));
@@ -305,6 +387,38 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.time.max_steps = tim.integer("max_steps", 10000000, "Stop with an error after this many steps.");
   tim.require(p.time.max_steps > 0, "max_steps", "must be > 0");
   p.time.alternate_sweeps = tim.boolean("alternate_sweeps", true, "Alternate the Strang sweep order between steps.");
+  if (p.time.integrator == "arkode") {
+    const std::string why = "time.integrator = \"arkode\" integrates the method-of-lines right-hand side";
+    sch.require(p.scheme.method == "upwind", "method",
+                why + ", the upwind semi-discretisation: use method = \"upwind\" with scheme.order and scheme.limited "
+                      "(the Beam-Warming dt terms belong to the native stepper)");
+    sch.require(p.scheme.form == "particle", "form", why + " of the particle form only");
+    sch.require(p.geometry_alpha == 0, "method", why + "; radial geometry is native only");
+  }
+  p.scheme.order = sch.integer("order", 2, "time.integrator = arkode: spatial order of the WLS derivatives, 1..4 "
+                                            "(3, 4 with upwind-biased stencils).");
+  sch.require(p.scheme.order >= 1 && p.scheme.order <= 4, "order", "must be 1, 2, 3 or 4");
+  p.scheme.limited = sch.boolean("limited", false, "time.integrator = arkode: limit each characteristic's upwind "
+                                                    "derivative (smooth extrema kept).");
+  p.time.stepper = tim.choice("stepper", arkode_stepper_names(), "erk", "arkode: ERKStep or ARKStep in explicit mode.");
+  p.time.table = tim.choice("table", arkode_table_names(), "SSP_RK3", "arkode: Butcher table (see lpm info).");
+  p.time.rtol = tim.optional_number("rtol", "arkode: relative tolerance; setting it selects adaptive steps "
+                                             "(capped by the CFL bound).");
+  if (p.time.rtol) tim.require(*p.time.rtol > 0 && *p.time.rtol < 1, "rtol", "must be in (0, 1)");
+  p.time.atol = tim.number("atol", 1e-9, "arkode: absolute tolerance (adaptive steps).");
+  tim.require(p.time.atol > 0, "atol", "must be > 0");
+  p.time.controller = tim.choice("controller", arkode_controller_names(), "pid", "arkode: step-size controller.");
+  p.time.safety = tim.optional_number("safety", "arkode: safety factor of the controller (ARKODE default if absent).");
+  if (p.time.safety) tim.require(*p.time.safety > 0 && *p.time.safety <= 1, "safety", "must be in (0, 1]");
+  p.time.growth = tim.optional_number("growth", "arkode: largest step growth factor (ARKODE default if absent).");
+  if (p.time.growth) tim.require(*p.time.growth > 1, "growth", "must be > 1");
+  p.time.initial_dt = tim.optional_number("initial_dt", "arkode: first adaptive step (capped by the CFL bound).");
+  if (p.time.initial_dt) tim.require(*p.time.initial_dt > 0, "initial_dt", "must be > 0");
+  if (p.time.integrator == "arkode" && p.time.rtol) {
+    const ArkodeTableInfo* info = find_arkode_table(p.time.table);
+    tim.require(info && info->embedded_order > 0, "table",
+                fmt::format("\"{}\" has no embedded method: adaptive steps (rtol) need one", p.time.table));
+  }
 
   const Section out = root.table("output");
   p.output.directory = out.string("directory", fmt::format("output/{}", p.name), "Output directory.");
@@ -336,6 +450,16 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.output.initial_snapshot = out.boolean("initial_snapshot", true, "Write a snapshot at t = 0.");
   p.output.progress_seconds = out.number("progress_seconds", 2.0, "Seconds between progress lines (0: none).");
   out.require(p.output.progress_seconds >= 0, "progress_seconds", "must be >= 0");
+  p.output.surface_every =
+      out.integer("surface_every", 1,
+                  "Problems with a free surface: steps between rows of DIR/surface.csv (t, mean_radius, min_radius, "
+                  "max_radius of the surface particles about output.surface_center).");
+  out.require(p.output.surface_every >= 1, "surface_every", "must be >= 1");
+  if (out.has("surface_center"))
+    p.output.surface_center =
+        vec_of(out, "surface_center", dim,
+               "Centre the surface radii of DIR/surface.csv are measured from (default: the fluid's initial centre "
+               "of mass; r = 0 in radial geometry).");
 
   const Section ref = root.table("reference");
   p.reference.kind = ref.choice("kind", {"auto", "none", "exact", "grid"}, "auto",

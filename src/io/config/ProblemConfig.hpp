@@ -30,14 +30,21 @@ struct FluidState {
 
 // Initial conditions known to the code, by name (the problem generators).
 struct InitialSpec {
-  std::string kind;  // uniform, gaussian_pulse, riemann, sound_wave
-  FluidState state;  // uniform; background for gaussian_pulse and sound_wave; left state for riemann
+  std::string kind;  // uniform, gaussian_pulse, riemann, sound_wave, yee_vortex, gresho_vortex, noh, sedov
+  FluidState state;  // uniform; background for gaussian_pulse, sound_wave and the vortices; left state for
+                     // riemann; ambient (at rest) for noh and sedov
   FluidState right;  // riemann
-  double position = 0.0;  // riemann: discontinuity position along `axis`
-  int axis = 0;           // riemann, sound_wave: direction
+  double position = 0.0;  // riemann: the discontinuity is the plane normal . x = position
+  int axis = 0;           // riemann (when normal is an axis), sound_wave: direction
+  std::vector<double> normal;  // riemann: unit normal of the discontinuity (e_axis unless given)
+  double period = 0.0;         // riemann: > 0 makes the profile periodic along normal (two discontinuities)
   double amplitude = 0.0;  // gaussian_pulse: pressure amplitude; sound_wave: relative density amplitude
   double width = 0.0;      // gaussian_pulse: exponent coefficient a in exp(-a |x - c|^2)
-  std::vector<double> center;  // gaussian_pulse
+  std::vector<double> center;  // gaussian_pulse, yee_vortex, gresho_vortex, noh, sedov
+  double strength = 0.0;  // yee_vortex: beta
+  double speed = 0.0;     // gresho_vortex: peak azimuthal speed; noh: inflow speed
+  double radius = 0.0;    // gresho_vortex: radius of the peak; sedov: radius of the energy deposit
+  double energy = 0.0;    // sedov: blast energy
   double wavelength = 0.0;     // sound_wave
   bool equal_mass = true;      // riemann: right side's spacing scaled so particle masses match
 };
@@ -67,17 +74,23 @@ struct SchemeSpec {
   std::string neighbor_search;  // automatic, cell_list, kd_tree
   std::string wls_weight;
   double support = 0.0;  // neighbour search radius in units of spacing
+  long order = 2;        // arkode: spatial order 1..4
+  bool limited = false;  // arkode: limited upwind derivatives
 };
 const std::vector<std::string>& scheme_method_names();
 const std::vector<std::string>& limiter_names();
 
 struct TimeSpec {
-  std::string integrator;  // native
+  std::string integrator;  // native, arkode
   double end_time = 0.0;
   double cfl = 0.5;
   std::optional<double> dt;  // fixed step; otherwise CFL
   long max_steps = 0;
   bool alternate_sweeps = true;
+  // arkode (method of lines): see the keys' doc strings in ProblemConfig.cpp
+  std::string stepper, table, controller;
+  std::optional<double> rtol, safety, growth, initial_dt;
+  double atol = 1e-9;
 };
 const std::vector<std::string>& integrator_names();
 const std::vector<std::string>& eos_type_names();
@@ -90,6 +103,8 @@ struct OutputSpec {
   std::vector<std::string> fields;
   bool initial_snapshot = true;
   double progress_seconds = 2.0;
+  long surface_every = 1;             // steps between rows of DIR/surface.csv
+  std::vector<double> surface_center;  // empty: the fluid's initial centre of mass (r = 0 when radial)
 };
 const std::vector<std::string>& output_field_names();
 const std::vector<std::string>& geometry_names();  // "planar", "cylindrical", "spherical": index = alpha
@@ -107,6 +122,7 @@ struct ProblemSpec {
   int geometry_alpha = 0;  // domain.geometry: 0 planar, 1 cylindrical, 2 spherical (x = r, dimension 1)
   std::array<std::array<BoundaryKind, 2>, 3> boundary{};
   double vacuum_pressure = 0.0;
+  bool free_surface = false;  // boundary.free_surface (D > 1): the fluid's boundary is a free surface
   ParticleSpec particles;
   std::vector<FluidSpec> fluids;
   SchemeSpec scheme;

@@ -1,0 +1,368 @@
+#include "mol/SemiDiscretisation.hpp"
+
+#include <algorithm>
+#include <climits>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+#include "mol/Limiter.hpp"
+#include "scheme/Upwind.hpp"
+
+namespace lpm {
+
+double default_support(int dim, int spatial_order) {
+  if (dim == 1 || spatial_order <= 2) return 3.1;
+  return spatial_order == 3 ? 4.1 : 5.1;
+}
+
+namespace {
+
+void check_size(std::size_t got, std::size_t want, const char* what) {
+  if (got != want)
+    throw std::invalid_argument(std::string(what) + ": state has " + std::to_string(got) + " values, expected " +
+                                std::to_string(want));
+}
+
+// Assigns the operator sets of `stencils` to [axis][0 for side -1, 1 for side +1].
+template <int D>
+void distribute(std::vector<WlsOperators<D>>&& sets, const std::vector<Stencil>& stencils,
+                std::array<std::array<WlsOperators<D>, 2>, D>& into) {
+  for (std::size_t k = 0; k < sets.size(); ++k) into[stencils[k].axis][stencils[k].side < 0 ? 0 : 1] = std::move(sets[k]);
+}
+
+}  // namespace
+
+template <int D>
+SemiDiscretisation<D>::SemiDiscretisation(const Box<D>& box, const BoundaryKinds<D>& boundary,
+                                          std::vector<Eos> materials, const Particles<D>& initial,
+                                          const MolOptions& options)
+    : box_(box), boundary_(boundary), materials_(std::move(materials)), options_(options) {
+  if (options_.spatial_order < 1 || options_.spatial_order > 4)
+    throw std::invalid_argument("MolOptions.spatial_order must be 1..4, got " + std::to_string(options_.spatial_order));
+  if (!(options_.skin >= 0.0)) throw std::invalid_argument("MolOptions.skin must be >= 0");
+  if (options_.support <= 0.0) options_.support = default_support(D, options_.spatial_order);
+  if (initial.size() == 0) throw std::invalid_argument("SemiDiscretisation: no particles");
+  for (const std::int32_t mat : initial.material)
+    if (mat < 0 || static_cast<std::size_t>(mat) >= materials_.size())
+      throw std::invalid_argument("SemiDiscretisation: material " + std::to_string(mat) + " has no EOS");
+  for (const auto& sides : boundary_)
+    for (BoundaryKind k : sides) has_images_ = has_images_ || k != BoundaryKind::Periodic;
+  m_ = initial.m;
+  id_ = initial.id;
+  material_ = initial.material;
+  work_ = initial;
+  for (auto& x : work_.x) x = box_.wrap(x);
+  build_list();
+}
+
+template <int D>
+void SemiDiscretisation<D>::pack(const Particles<D>& p, std::span<double> y) const {
+  const std::size_t n = particle_count();
+  check_size(p.size(), n, "pack (particles)");
+  check_size(y.size(), state_size(), "pack");
+  double* x = y.data();
+  double* u = x + n * D;
+  double* V = u + n * D;
+  double* P = V + n;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < D; ++k) {
+      x[i * D + k] = p.x[i][k];
+      u[i * D + k] = p.u[i][k];
+    }
+    V[i] = p.V[i];
+    P[i] = p.P[i];
+  }
+}
+
+template <int D>
+void SemiDiscretisation<D>::unpack(std::span<const double> y, Particles<D>& p) const {
+  const std::size_t n = particle_count();
+  check_size(y.size(), state_size(), "unpack");
+  p.resize(n);
+  const double* x = y.data();
+  const double* u = x + n * D;
+  const double* V = u + n * D;
+  const double* P = V + n;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < D; ++k) {
+      p.x[i][k] = x[i * D + k];
+      p.u[i][k] = u[i * D + k];
+    }
+    p.x[i] = box_.wrap(p.x[i]);
+    p.V[i] = V[i];
+    p.P[i] = P[i];
+  }
+  p.m = m_;
+  p.id = id_;
+  p.material = material_;
+}
+
+template <int D>
+std::size_t SemiDiscretisation<D>::check_and_load(std::span<const double> y) {
+  const std::size_t n = particle_count();
+  check_size(y.size(), state_size(), "rhs");
+  const double* x = y.data();
+  const double* u = x + n * D;
+  const double* V = u + n * D;
+  const double* P = V + n;
+  std::size_t bad = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    bool ok = is_valid_state(materials_[material_[i]], P[i], V[i]);
+    for (int k = 0; k < D; ++k) ok = ok && std::isfinite(x[i * D + k]) && std::isfinite(u[i * D + k]);
+    if (!ok) ++bad;
+  }
+  if (bad > 0) return bad;
+  for (std::size_t i = 0; i < n; ++i) {
+    for (int k = 0; k < D; ++k) {
+      work_.x[i][k] = x[i * D + k];
+      work_.u[i][k] = u[i * D + k];
+    }
+    work_.x[i] = box_.wrap(work_.x[i]);
+    work_.V[i] = V[i];
+    work_.P[i] = P[i];
+  }
+  return 0;
+}
+
+template <int D>
+double SemiDiscretisation<D>::desired_radius() const {
+  double h_max = 0.0;
+  for (std::size_t i = 0; i < particle_count(); ++i) h_max = std::max(h_max, std::pow(m_[i] * work_.V[i], 1.0 / D));
+  return std::min(options_.support * h_max, periodic_limit());
+}
+
+template <int D>
+double SemiDiscretisation<D>::periodic_limit() const {
+  double limit = std::numeric_limits<double>::infinity();
+  for (int k = 0; k < D; ++k)
+    if (box_.periodic[k]) limit = std::min(limit, 0.499 * (box_.hi[k] - box_.lo[k]));
+  return limit;
+}
+
+template <int D>
+double SemiDiscretisation<D>::max_displacement() const {
+  // Displacements relative to their mean: a pair's distance changes by at most the difference
+  // of the two displacements, and a common drift changes no pair.
+  const std::size_t n = particle_count();
+  displacement_.resize(n);
+  Vec<D> mean = Vec<D>::Zero();
+  for (std::size_t i = 0; i < n; ++i) {
+    displacement_[i] = box_.displacement(built_at_[i], work_.x[i]);
+    mean += displacement_[i];
+  }
+  mean /= static_cast<double>(n);
+  double d2 = 0.0;
+  for (std::size_t i = 0; i < n; ++i) d2 = std::max(d2, (displacement_[i] - mean).squaredNorm());
+  return std::sqrt(d2);
+}
+
+template <int D>
+bool SemiDiscretisation<D>::skin_exceeded(double fraction) const {
+  return max_displacement() > fraction * skin_length_;
+}
+
+template <int D>
+void SemiDiscretisation<D>::build_list() {
+  radius_ = desired_radius();
+  // The stencils need r; a short periodic axis takes its room out of the skin.
+  skin_length_ = std::min(options_.skin * radius_, periodic_limit() - radius_);
+  const std::span<const Vec<D>> x(work_.x);
+  search_.find(x, x, box_, radius_ + skin_length_, options_.search, true, verlet_);
+  built_at_ = work_.x;
+  ++counters_.list_builds;
+}
+
+template <int D>
+void SemiDiscretisation<D>::begin_step(std::span<const double> y) {
+  try {
+    if (check_and_load(y) > 0) return;  // rhs reports it
+    if (skin_exceeded(0.25) || desired_radius() > radius_ + 0.5 * skin_length_) build_list();
+  } catch (const std::exception&) {
+    // A size mismatch; the next rhs returns -1 for it.
+  }
+}
+
+template <int D>
+void SemiDiscretisation<D>::update_geometry() {
+  const std::size_t n = particle_count();
+  const std::span<const Vec<D>> x(work_.x);
+  bool images = false;
+  if (has_images_) {
+    build_images<D>(work_, box_, boundary_, radius_, images_);
+    source_positions<D>(x, images_, sources_);
+    images = images_.size() > 0;
+    if (images)
+      image_search_.find(std::span<const Vec<D>>(images_.x), x, box_, radius_, options_.search, false, image_pairs_);
+  } else {
+    sources_.assign(work_.x.begin(), work_.x.end());
+  }
+  // The search's own test and order (Neighbor.hpp), so the lists equal a fresh search within r.
+  const double r2 = radius_ * radius_;
+  neighbors_.offsets.resize(n + 1);
+  neighbors_.offsets[0] = 0;
+  neighbors_.indices.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    row_.clear();
+    for (const Index j : verlet_.of(i)) {
+      const double d2 = squared_distance(box_, x[i], x[j]);
+      if (d2 <= r2) row_.push_back({j, d2});
+    }
+    if (images) {
+      for (const Index k : image_pairs_.of(i))
+        row_.push_back({static_cast<Index>(n + k), squared_distance(box_, x[i], images_.x[k])});
+    }
+    std::sort(row_.begin(), row_.end());
+    for (const Neighbor& nb : row_) neighbors_.indices.push_back(nb.index);
+    neighbors_.offsets[i + 1] = static_cast<Index>(neighbors_.indices.size());
+  }
+}
+
+template <int D>
+void SemiDiscretisation<D>::build_operators_now() {
+  const int p = options_.spatial_order;
+  const bool limit = options_.limited && p >= 2;
+  const std::span<const Vec<D>> src(sources_);
+  WlsOptions o;
+  o.weight = options_.weight;
+  o.order = p;
+  o.second_derivatives = limit && p == 2;  // the limiter's curvatures
+  const std::vector<Stencil> one_sided = one_sided_stencils(D, StencilKind::one_sided);
+  if (p >= 3) {
+    const std::vector<Stencil> biased = one_sided_stencils(D, StencilKind::upwind_biased);
+    distribute<D>(build_operator_sets<D>(src, neighbors_, box_, o, biased), biased, high_);
+  } else {
+    distribute<D>(build_operator_sets<D>(src, neighbors_, box_, o, one_sided), one_sided, high_);
+  }
+  if (limit) {
+    if (p >= 3) {
+      o.order = 2;
+      o.second_derivatives = true;
+      distribute<D>(build_operator_sets<D>(src, neighbors_, box_, o, one_sided), one_sided, curvature_);
+    }
+    o.order = 1;
+    o.second_derivatives = false;
+    distribute<D>(build_operator_sets<D>(src, neighbors_, box_, o, one_sided), one_sided, first_);
+  }
+}
+
+template <int D>
+void SemiDiscretisation<D>::extend_fields() {
+  const std::size_t n = particle_count(), m = sources_.size();
+  for (int k = 0; k < D; ++k) {
+    std::vector<double>& out = u_ext_[k];
+    out.resize(m);
+    u_scratch_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) u_scratch_[i] = work_.u[i][k];
+    if (m > n) {
+      extend_velocity<D>(images_, u_scratch_, k, out);
+    } else {
+      std::copy(u_scratch_.begin(), u_scratch_.end(), out.begin());
+    }
+  }
+  P_ext_.resize(m);
+  if (m > n) {
+    extend_pressure<D>(images_, work_.P, options_.vacuum_pressure, P_ext_);
+  } else {
+    std::copy(work_.P.begin(), work_.P.end(), P_ext_.begin());
+  }
+}
+
+template <int D>
+int SemiDiscretisation<D>::rhs(double /*t*/, std::span<const double> y, std::span<double> ydot) {
+  ++counters_.rhs_calls;
+  try {
+    check_size(ydot.size(), state_size(), "rhs (ydot)");
+    const std::size_t bad = check_and_load(y);
+    if (bad > 0) {
+      std::fill(ydot.begin(), ydot.end(), 0.0);
+      ++counters_.invalid_returns;
+      counters_.invalid_particles += static_cast<std::int64_t>(bad);
+      return static_cast<int>(std::min<std::size_t>(bad, INT_MAX));
+    }
+    if (skin_exceeded(0.5)) {
+      build_list();
+      ++counters_.rebuilds_in_rhs;
+    }
+    update_geometry();
+    build_operators_now();
+    extend_fields();
+
+    const std::size_t n = particle_count();
+    double* xdot = ydot.data();
+    double* udot = xdot + n * D;
+    double* Vdot = udot + n * D;
+    double* Pdot = Vdot + n;
+    const bool limit = options_.limited && options_.spatial_order >= 2;
+    const std::span<const double> P(P_ext_);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Eos& eos = materials_[material_[i]];
+      const double Vi = work_.V[i], Pi = work_.P[i];
+      const SweepMaterial mat{bulk_modulus_K(eos, Pi, Vi), gamma_of(eos)};
+      const double a = std::sqrt(mat.K);
+      double V_t = 0.0, P_t = 0.0;
+      for (int k = 0; k < D; ++k) {
+        const std::span<const double> u(u_ext_[k]);
+        const WlsOperators<D>& left = high_[k][0];
+        const WlsOperators<D>& right = high_[k][1];
+        const Derivative dx = first_derivative(k);
+        OneSidedDerivatives du{apply(left, dx, i, u), apply(right, dx, i, u)};
+        OneSidedDerivatives dP{apply(left, dx, i, P), apply(right, dx, i, P)};
+        if (limit) {
+          const Derivative dxx = second_derivative(k, k);
+          const auto& curv = options_.spatial_order == 2 ? high_[k] : curvature_[k];
+          const double u_xx_l = apply(curv[0], dxx, i, u), P_xx_l = apply(curv[0], dxx, i, P);
+          const double u_xx_r = apply(curv[1], dxx, i, u), P_xx_r = apply(curv[1], dxx, i, P);
+          const double curv_l = a * u_xx_l + P_xx_l, curv_r = a * u_xx_r + P_xx_r;      // of w+
+          const double mcurv_l = -a * u_xx_l + P_xx_l, mcurv_r = -a * u_xx_r + P_xx_r;  // of w-
+          const double up_p = a * apply(first_[k][0], dx, i, u) + apply(first_[k][0], dx, i, P);
+          const double up_m = -a * apply(first_[k][1], dx, i, u) + apply(first_[k][1], dx, i, P);
+          const double high_p = a * du.left + dP.left;     // w+ = a u + P from its upwind (left) side
+          const double high_m = -a * du.right + dP.right;  // w- = -a u + P from its upwind (right) side
+          const double wp_x = limited_upwind_derivative(high_p, up_p, curv_l, curv_r);
+          const double wm_x = limited_upwind_derivative(high_m, up_m, mcurv_r, mcurv_l);
+          // upwind_rate sees the left derivatives only through a u_l + P_l (w+) and the right ones
+          // through -a u_r + P_r (w-): the limited characteristic slopes go in as P derivatives.
+          du = {0.0, 0.0};
+          dP = {wp_x, wm_x};
+        }
+        const SweepState r = upwind_rate(SweepState{Vi, work_.u[i][k], Pi}, mat, du, dP, OneSidedDerivatives{}, 0.0,
+                                         SecondOrderTerms::None);
+        V_t += r.V;
+        P_t += r.P;
+        udot[i * D + k] = r.u;
+        xdot[i * D + k] = work_.u[i][k];
+      }
+      Vdot[i] = V_t;
+      Pdot[i] = P_t;
+    }
+    return 0;
+  } catch (const std::exception&) {
+    return -1;
+  }
+}
+
+template <int D>
+double SemiDiscretisation<D>::stable_dt(std::span<const double> y, double cfl) {
+  if (check_and_load(y) > 0) return 0.0;
+  if (skin_exceeded(0.5)) build_list();
+  update_geometry();
+  double l_min = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < particle_count(); ++i) {
+    const auto nb = neighbors_.of(i);
+    if (!nb.empty()) l_min = std::min(l_min, box_.displacement(work_.x[i], sources_[nb[0]]).norm());
+  }
+  double s_max = 0.0;
+  for (std::size_t i = 0; i < particle_count(); ++i) {
+    const double c = sound_speed(materials_[material_[i]], work_.P[i], work_.V[i]);
+    s_max = std::max({s_max, c, work_.u[i].cwiseAbs().maxCoeff()});
+  }
+  return cfl * l_min / s_max;
+}
+
+template class SemiDiscretisation<1>;
+template class SemiDiscretisation<2>;
+template class SemiDiscretisation<3>;
+
+}  // namespace lpm
