@@ -43,6 +43,7 @@ import pathlib
 import re
 import subprocess
 import sys
+import time
 import tomllib
 
 import h5py
@@ -60,6 +61,7 @@ REPO = pathlib.Path(__file__).resolve().parent.parent
 DEFAULT_LPM = REPO / "build" / "src" / "app" / "lpm"
 ADAPTIVE_TABLES = ("DORMAND_PRINCE_7_4_5", "BOGACKI_SHAMPINE_4_2_3")
 ADAPTIVE_RTOLS = (1e-3, 1e-4, 1e-5, 1e-6, 1e-7)
+RETRY_SECONDS = 10
 CSV_COLUMNS = ("config", "family", "status", "field", "norm", "error", "loop_seconds", "wall_seconds",
                "steps", "rhs_evaluations", "rejected_steps", "integrator", "stepper", "table", "mode",
                "spatial_order", "pareto_time", "pareto_rhs", "reference", "run_dir", "sets")
@@ -78,7 +80,10 @@ class Config:
 
 def arkode_tables(lpm):
     """The ARKODE tables of `lpm info` ("arkode tables:" line); raises RuntimeError."""
-    result = subprocess.run([str(lpm), "info"], capture_output=True, text=True)
+    try:
+        result = subprocess.run([str(lpm), "info"], capture_output=True, text=True)
+    except OSError as error:
+        raise RuntimeError(f"cannot run {lpm}: {error}") from None
     for line in result.stdout.splitlines():
         if line.strip().startswith("arkode tables:"):
             return [t.strip() for t in line.split(":", 1)[1].split(",") if t.strip()]
@@ -154,10 +159,13 @@ def shared_reference(args, problem, sets, end_time):
     for item in sets:
         command += ["--set", item]
     print(f"reference: {' '.join(command)}", file=sys.stderr, flush=True)
-    result = subprocess.run(command, capture_output=True, text=True)
-    if result.returncode != 0:
-        print(f"compare_time_schemes: no shared reference ({result.stderr.strip()}); each run computes its own",
-              file=sys.stderr)
+    try:
+        result = subprocess.run(command, capture_output=True, text=True)
+        failure = result.stderr.strip() if result.returncode != 0 else None
+    except OSError as error:
+        failure = str(error)
+    if failure is not None:
+        print(f"compare_time_schemes: no shared reference ({failure}); each run computes its own", file=sys.stderr)
         return None
     header = path.read_text().splitlines()[0]
     match = re.search(r"reference '(grid_[^']*_(\d+))'", header)
@@ -221,13 +229,28 @@ def run_dir_name(name):
     return re.sub(r"[^A-Za-z0-9_.+-]", "_", name)
 
 
+def run_lpm_retrying(lpm, problem, sets, run_dir):
+    """run_lpm, once more after a pause when lpm could not start or died of a signal: the binary
+    may be being rebuilt under a long study. A second such failure is a failed run."""
+    for attempt in (1, 2):
+        try:
+            code, summary, last_line = run_lpm(lpm, problem, sets, run_dir)
+            if code >= 0 or attempt == 2:
+                return code, summary, last_line
+        except OSError as error:
+            if attempt == 2:
+                return -1, None, f"cannot run {lpm}: {error}"
+        print(f"retrying {run_dir} in {RETRY_SECONDS} s", file=sys.stderr, flush=True)
+        time.sleep(RETRY_SECONDS)
+
+
 def study(args, configs, common_sets, reference, end_time):
     rows = []
     for config in configs:
         run_dir = args.output_dir / "runs" / run_dir_name(config.name)
         sets = common_sets + config.sets + (["reference.kind=none"] if reference else [])
         print(f"running {config.name} -> {run_dir}", file=sys.stderr, flush=True)
-        code, summary, last_line = run_lpm(args.lpm, args.problem, sets, run_dir)
+        code, summary, last_line = run_lpm_retrying(args.lpm, args.problem, sets, run_dir)
         if reference and summary is not None and code == 0 and summary.get("status") == "ok":
             try:
                 summary["errors"] = snapshot_errors(final_snapshot(run_dir), reference, end_time)

@@ -48,6 +48,16 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
       throw ConfigError(fmt::format("{}: reference.kind: \"{}\" needs a problem with exactly one fluid", spec.path, want));
     return std::nullopt;
   }
+  // Vacuum beyond a free surface is in none of the references: the exact solutions and the grid
+  // solver (whose transmissive side is fluid continuing beyond the box) assume fluid or a wall
+  // beyond every side (a 1D expansion into vacuum got exact_uniform before this check).
+  bool free_side = false;
+  for (int k = 0; k < spec.dimension; ++k)
+    for (BoundaryKind b : spec.boundary[k]) free_side = free_side || b == BoundaryKind::FreeSurface;
+  if (free_side) {
+    if (want == "auto") return std::nullopt;
+    throw ConfigError(fmt::format("{}: reference.kind: \"{}\" is not available with a free surface", spec.path, want));
+  }
   const FluidSpec& f = spec.fluids[0];
   const InitialSpec& in = f.initial;
   const RiemannMaterial mat = riemann_material(f.eos);
@@ -149,14 +159,6 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
   };
   Vec<D> origin = Vec<D>::Zero();
   if (D == 1) {
-    // The grid solver has no free surface (its transmissive side is a fluid continuing beyond
-    // the box), so a radial problem with a free surface has no grid reference.
-    const bool free_side = spec.boundary[0][0] == BoundaryKind::FreeSurface || spec.boundary[0][1] == BoundaryKind::FreeSurface;
-    if (radial && free_side) {
-      if (want == "auto") return std::nullopt;
-      throw ConfigError(fmt::format("{}: reference.kind: no grid reference for a radial problem with a free surface",
-                                    spec.path));
-    }
     opt.x_lo = spec.lo[0];
     opt.x_hi = spec.hi[0];
     opt.left = boundary(spec.boundary[0][0]);
