@@ -358,7 +358,8 @@ def plot(rows, path, title):
         for k, family in enumerate(families):
             points = sorted((r[key], r["error"]) for r in rows if r["family"] == family and usable(r, key))
             if points:
-                ax.loglog(*zip(*points), markers[k % len(markers)], color=f"C{k % 10}", label=family, alpha=0.8)
+                ax.loglog(*zip(*points), markers[(k // 10) % len(markers)], color=f"C{k % 10}", label=family,
+                          alpha=0.8)
         front = [rows[i] for i in pareto_front(rows, key)]
         if front:
             costs, errors = [r[key] for r in front], [r["error"] for r in front]
