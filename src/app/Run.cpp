@@ -151,6 +151,20 @@ class Progress {
   Clock::time_point start_ = Clock::now(), last_ = Clock::now();
 };
 
+// The particle whose state moved most in a step, in acoustic units (|du| / c + |dP| / (rho c^2)):
+// where a step beyond the stability limit shows first.
+template <int D>
+std::size_t most_changed_particle(const Particles<D>& before, const Particles<D>& after, const std::vector<Eos>& materials) {
+  std::size_t worst = 0;
+  double largest = -1.0;
+  for (std::size_t i = 0; i < after.size(); ++i) {
+    const double c = sound_speed(materials[before.material[i]], before.P[i], before.V[i]);
+    const double change = (after.u[i] - before.u[i]).norm() / c + std::abs(after.P[i] - before.P[i]) * before.V[i] / (c * c);
+    if (!(change <= largest)) largest = change, worst = i;  // a NaN change wins
+  }
+  return worst;
+}
+
 template <int D>
 std::string bad_particle_message(const Particles<D>& p, std::size_t i, long step, double t) {
   return fmt::format("unstable at step {}, t = {:.9g}: particle {} (id {}) has P = {:.6g}, V = {:.6g}, |u| = {:.6g}, x = ({})",
@@ -243,6 +257,7 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     last_good = p;
     t_last_good = t;
     step_last_good = step;
+    const std::int64_t kept_before = stepper.counters().kept_old_state;
     t0 = Clock::now();
     stepper.step(p, dt);
     t_step += seconds_since(t0);
@@ -251,6 +266,15 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     if (const long bad = first_bad_particle(p, scene.materials); bad >= 0) {
       unstable = true;
       tot.failure = bad_particle_message(p, static_cast<std::size_t>(bad), step, t);
+      break;
+    }
+    // A particle whose update is invalid even at first order keeps its old state, so the state
+    // stays valid but is no longer a solution (a step beyond the stability limit grows without
+    // bound behind this fallback, up to P ~ 1e299): the run stops instead of writing it.
+    if (const std::int64_t kept = stepper.counters().kept_old_state - kept_before; kept > 0) {
+      unstable = true;
+      tot.failure = fmt::format("{} (most changed in the step; {} particle update(s) invalid even at first order, old state kept)",
+                                bad_particle_message(p, most_changed_particle(last_good, p, scene.materials), step, t), kept);
       break;
     }
     if (lands) {
