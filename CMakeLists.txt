@@ -14,6 +14,7 @@ endif()
 option(LPM_SANITIZE "Build with address and undefined-behaviour sanitizers" OFF)
 option(LPM_BUILD_TESTS "Build the Catch2 test suite" ON)
 option(LPM_BUILD_BENCH "Build Google Benchmark programs in bench/" ON)
+option(LPM_OPENMP "Parallel loops over particles with OpenMP, when found" ON)
 
 add_compile_options(-Wall -Wextra)
 if(LPM_SANITIZE)
@@ -30,6 +31,13 @@ find_package(HDF5 REQUIRED COMPONENTS C)
 # No version here: the 6.x and 7.x package configs reject each other's version requests.
 find_package(SUNDIALS REQUIRED COMPONENTS arkode nvecserial)
 find_package(KLU)
+if(LPM_OPENMP)
+  find_package(OpenMP COMPONENTS CXX)
+endif()
+if(NOT OpenMP_CXX_FOUND)
+  # The particle loops' pragmas are then deliberately inert.
+  add_compile_options(-Wno-unknown-pragmas)
+endif()
 
 include(LpmVersion)
 

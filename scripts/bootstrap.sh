@@ -33,7 +33,8 @@ case "$what" in
     echo "wrote $out/ (snapshots, snapshots.xmf, summary.json, reference.csv, pressure.png)"
     ;;
   test)
-    ctest --test-dir "$build" -LE slow --output-on-failure -j "$(nproc)"
+    # Tests run side by side; the lpm runs inside script tests share the cores, so one thread each.
+    OMP_NUM_THREADS=1 OMP_WAIT_POLICY=PASSIVE ctest --test-dir "$build" -LE slow --output-on-failure -j "$(nproc)"
     ;;
   *)
     echo "usage: $0 [example|test]" >&2

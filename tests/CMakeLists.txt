@@ -10,10 +10,13 @@ function(lpm_add_test name)
   add_executable(${name} ${T_SOURCES} $<TARGET_OBJECTS:lpm_catch_main>)
   target_link_libraries(${name} PRIVATE Catch2::Catch2 ${T_LIBS})
   add_test(NAME ${name} COMMAND ${name} "~[slow]")
-  set_tests_properties(${name} PROPERTIES LABELS fast)
+  # ctest runs tests side by side (-j): one thread each, and threads that sleep instead of spinning,
+  # so that tests do not starve each other (test_threads sets its own thread counts).
+  set(_env "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+  set_tests_properties(${name} PROPERTIES LABELS fast ENVIRONMENT "${_env}")
   if(T_HAS_SLOW)
     add_test(NAME ${name}_slow COMMAND ${name} "[slow]")
-    set_tests_properties(${name}_slow PROPERTIES LABELS slow)
+    set_tests_properties(${name}_slow PROPERTIES LABELS slow ENVIRONMENT "${_env}")
   endif()
 endfunction()
 

@@ -1,3 +1,6 @@
 add_library(lpm_geometry INTERFACE)
 target_include_directories(lpm_geometry INTERFACE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(lpm_geometry INTERFACE Eigen3::Eigen)
+if(LPM_OPENMP AND OpenMP_CXX_FOUND)
+  target_link_libraries(lpm_geometry INTERFACE OpenMP::OpenMP_CXX)
+endif()

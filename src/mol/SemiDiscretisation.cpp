@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/Threads.hpp"
 #include "mol/Limiter.hpp"
 #include "scheme/Upwind.hpp"
 
@@ -25,11 +26,12 @@ void check_size(std::size_t got, std::size_t want, const char* what) {
                                 std::to_string(want));
 }
 
-// Assigns the operator sets of `stencils` to [axis][0 for side -1, 1 for side +1].
+// Swaps the operator sets of `stencils` into [axis][0 for side -1, 1 for side +1]; `sets` gets
+// the storage of the previous ones for the next build.
 template <int D>
-void distribute(std::vector<WlsOperators<D>>&& sets, const std::vector<Stencil>& stencils,
+void distribute(std::vector<WlsOperators<D>>& sets, const std::vector<Stencil>& stencils,
                 std::array<std::array<WlsOperators<D>, 2>, D>& into) {
-  for (std::size_t k = 0; k < sets.size(); ++k) into[stencils[k].axis][stencils[k].side < 0 ? 0 : 1] = std::move(sets[k]);
+  for (std::size_t k = 0; k < sets.size(); ++k) std::swap(into[stencils[k].axis][stencils[k].side < 0 ? 0 : 1], sets[k]);
 }
 
 }  // namespace
@@ -199,23 +201,38 @@ void SemiDiscretisation<D>::update_geometry() {
     sources_.assign(work_.x.begin(), work_.x.end());
   }
   // The search's own test and order (Neighbor.hpp), so the lists equal a fresh search within r.
+  // Threads filter contiguous ranges of particles into their own parts, then copy them in place.
   const double r2 = radius_ * radius_;
   neighbors_.offsets.resize(n + 1);
   neighbors_.offsets[0] = 0;
-  neighbors_.indices.clear();
-  for (std::size_t i = 0; i < n; ++i) {
-    row_.clear();
-    for (const Index j : verlet_.of(i)) {
-      const double d2 = squared_distance(box_, x[i], x[j]);
-      if (d2 <= r2) row_.push_back({j, d2});
+  const int threads = threads_for(n / 4);  // light work per particle
+  if (row_parts_.size() < static_cast<std::size_t>(threads)) row_parts_.resize(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    const auto [first, last] = part_range(n, thread_index(), thread_count());
+    RowPart& part = row_parts_[thread_index()];
+    part.indices.clear();
+    for (std::size_t i = first; i < last; ++i) {
+      part.row.clear();
+      for (const Index j : verlet_.of(i)) {
+        const double d2 = squared_distance(box_, x[i], x[j]);
+        if (d2 <= r2) part.row.push_back({j, d2});
+      }
+      if (images) {
+        for (const Index k : image_pairs_.of(i))
+          part.row.push_back({static_cast<Index>(n + k), squared_distance(box_, x[i], images_.x[k])});
+      }
+      std::sort(part.row.begin(), part.row.end());
+      for (const Neighbor& nb : part.row) part.indices.push_back(nb.index);
+      neighbors_.offsets[i + 1] = static_cast<Index>(part.row.size());  // a count until the prefix sum
     }
-    if (images) {
-      for (const Index k : image_pairs_.of(i))
-        row_.push_back({static_cast<Index>(n + k), squared_distance(box_, x[i], images_.x[k])});
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t i = 0; i < n; ++i) neighbors_.offsets[i + 1] += neighbors_.offsets[i];
+      neighbors_.indices.resize(static_cast<std::size_t>(neighbors_.offsets[n]));
     }
-    std::sort(row_.begin(), row_.end());
-    for (const Neighbor& nb : row_) neighbors_.indices.push_back(nb.index);
-    neighbors_.offsets[i + 1] = static_cast<Index>(neighbors_.indices.size());
+    std::copy(part.indices.begin(), part.indices.end(), neighbors_.indices.begin() + neighbors_.offsets[first]);
   }
 }
 
@@ -228,22 +245,27 @@ void SemiDiscretisation<D>::build_operators_now() {
   o.weight = options_.weight;
   o.order = p;
   o.second_derivatives = limit && p == 2;  // the limiter's curvatures
+  o.axis_rows_only = true;  // axis k applies only d/dx_k and d2/dx_k^2
   const std::vector<Stencil> one_sided = one_sided_stencils(D, StencilKind::one_sided);
+  auto build = [&](const std::vector<Stencil>& stencils, std::array<std::array<WlsOperators<D>, 2>, D>& into,
+                   std::vector<WlsOperators<D>>& built) {
+    build_operator_sets<D>(src, neighbors_, box_, o, stencils, built, build_scratch_);
+    distribute<D>(built, stencils, into);
+  };
   if (p >= 3) {
-    const std::vector<Stencil> biased = one_sided_stencils(D, StencilKind::upwind_biased);
-    distribute<D>(build_operator_sets<D>(src, neighbors_, box_, o, biased), biased, high_);
+    build(one_sided_stencils(D, StencilKind::upwind_biased), high_, built_[0]);
   } else {
-    distribute<D>(build_operator_sets<D>(src, neighbors_, box_, o, one_sided), one_sided, high_);
+    build(one_sided, high_, built_[0]);
   }
   if (limit) {
     if (p >= 3) {
       o.order = 2;
       o.second_derivatives = true;
-      distribute<D>(build_operator_sets<D>(src, neighbors_, box_, o, one_sided), one_sided, curvature_);
+      build(one_sided, curvature_, built_[1]);
     }
     o.order = 1;
     o.second_derivatives = false;
-    distribute<D>(build_operator_sets<D>(src, neighbors_, box_, o, one_sided), one_sided, first_);
+    build(one_sided, first_, built_[2]);
   }
 }
 
@@ -296,7 +318,9 @@ int SemiDiscretisation<D>::rhs(double /*t*/, std::span<const double> y, std::spa
     double* Pdot = Vdot + n;
     const bool limit = options_.limited && options_.spatial_order >= 2;
     const std::span<const double> P(P_ext_);
-    for (std::size_t i = 0; i < n; ++i) {
+    const std::int64_t n_particles = static_cast<std::int64_t>(n);
+#pragma omp parallel for schedule(static) if (n_particles >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n_particles; ++i) {
       const Eos& eos = materials_[material_[i]];
       const double Vi = work_.V[i], Pi = work_.P[i];
       const SweepMaterial mat{bulk_modulus_K(eos, Pi, Vi), gamma_of(eos)};

@@ -148,7 +148,15 @@ class SemiDiscretisation {
   NeighborList verlet_;        // fluid-fluid within r (1 + skin), at built_at_
   NeighborList image_pairs_;   // fluid-image within r, this evaluation
   NeighborList neighbors_;     // filtered, within r, sources = fluid then images
-  std::vector<Neighbor> row_;
+  struct RowPart {  // one per thread: the filtered rows of a contiguous range of particles
+    std::vector<Neighbor> row;
+    std::vector<Index> indices;
+  };
+  std::vector<RowPart> row_parts_;
+  // A build's sets, swapped into place, one buffer per destination (high_, curvature_, first_)
+  // so that each keeps its own storage.
+  std::array<std::vector<WlsOperators<D>>, 3> built_;
+  OperatorBuildScratch<D> build_scratch_;
   BoundaryImages<D> images_;
   std::vector<Vec<D>> sources_;
   // [axis][0 left / left-biased, 1 right / right-biased]

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "geometry/Threads.hpp"
+
 namespace lpm {
 
 const char* search_method_name(SearchMethod method) {
@@ -31,28 +33,42 @@ SearchMethod choose_search_method(std::span<const Vec<D>> points, const Box<D>& 
   return cells > max_cells ? SearchMethod::KdTree : SearchMethod::CellList;
 }
 
-// Runs query_into(i, found_) for every query i in the cell order of query_cells_ (consecutive
-// queries close in space, for cache locality), then lays the lists out in query order.
+// Runs query_into(i, found, scratch) for every query i in the cell order of query_cells_
+// (consecutive queries close in space, for cache locality), one contiguous range of that order
+// per thread, then lays the lists out in query order.
 template <int D>
 template <class QueryInto>
 void NeighborSearch<D>::gather_in_cell_order(QueryInto&& query_into, NeighborList& list) {
   const auto& order = query_cells_.cell_order();
   const std::size_t n = order.size();
-  found_indices_.clear();
   start_.resize(n);
   count_.resize(n);
-  for (const Index i : order) {
-    query_into(i, found_);
-    start_[i] = static_cast<Index>(found_indices_.size());
-    count_[i] = static_cast<Index>(found_.size());
-    for (const auto& f : found_) found_indices_.push_back(f.index);
-  }
-  list.offsets.clear();
-  list.offsets.push_back(0);
-  for (std::size_t i = 0; i < n; ++i) list.offsets.push_back(list.offsets.back() + count_[i]);
-  list.indices.resize(found_indices_.size());
-  for (std::size_t i = 0; i < n; ++i) {
-    std::copy_n(found_indices_.begin() + start_[i], count_[i], list.indices.begin() + list.offsets[i]);
+  list.offsets.resize(n + 1);
+  list.offsets[0] = 0;
+  const int threads = threads_for(n / 4);  // light work per particle
+  if (parts_.size() < static_cast<std::size_t>(threads)) parts_.resize(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    const auto [first, last] = part_range(n, thread_index(), thread_count());
+    Part& part = parts_[thread_index()];
+    part.indices.clear();
+    for (std::size_t k = first; k < last; ++k) {
+      const Index i = order[k];
+      query_into(i, part.found, part.scratch);
+      start_[i] = static_cast<Index>(part.indices.size());
+      count_[i] = static_cast<Index>(part.found.size());
+      for (const auto& f : part.found) part.indices.push_back(f.index);
+    }
+#pragma omp barrier
+#pragma omp single
+    {
+      for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] = list.offsets[i] + count_[i];
+      list.indices.resize(static_cast<std::size_t>(list.offsets[n]));
+    }
+    for (std::size_t k = first; k < last; ++k) {
+      const Index i = order[k];
+      std::copy_n(part.indices.begin() + start_[i], count_[i], list.indices.begin() + list.offsets[i]);
+    }
   }
 }
 
@@ -73,12 +89,12 @@ SearchMethod NeighborSearch<D>::find(std::span<const Vec<D>> sources, std::span<
     const bool same_points = queries.data() == sources.data() && queries.size() == sources.size();
     if (!same_points) source_cells_.build(sources, box, radius);
     const CellList<D>& cells = same_points ? query_cells_ : source_cells_;
-    gather_in_cell_order([&](Index i, std::vector<Neighbor>& found) { cells.query(queries[i], exclude(i), found); },
+    gather_in_cell_order([&](Index i, std::vector<Neighbor>& found, auto&) { cells.query(queries[i], exclude(i), found); },
                          list);
   } else {
     tree_.build(sources, box, radius);
     gather_in_cell_order(
-        [&](Index i, std::vector<Neighbor>& found) { tree_.query(queries[i], exclude(i), found, scratch_); }, list);
+        [&](Index i, std::vector<Neighbor>& found, auto& scratch) { tree_.query(queries[i], exclude(i), found, scratch); }, list);
   }
   return method;
 }

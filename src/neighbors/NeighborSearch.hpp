@@ -41,6 +41,8 @@ SearchMethod choose_search_method(std::span<const Vec<D>> points, const Box<D>& 
 
 // Neighbour search that keeps its structures and buffers between calls (one per simulation,
 // rebuilt every step): after the first calls it allocates only when the problem grows.
+// Queries run in parallel with OpenMP (one range of the cell order per thread); the lists do
+// not depend on the thread count.
 template <int D>
 class NeighborSearch {
  public:
@@ -54,13 +56,18 @@ class NeighborSearch {
   template <class QueryInto>
   void gather_in_cell_order(QueryInto&& query_into, NeighborList& list);
 
+  // One per thread: a contiguous range of the cell order is queried into it.
+  struct Part {
+    std::vector<Neighbor> found;
+    std::vector<std::pair<std::uint32_t, double>> scratch;
+    std::vector<Index> indices;
+  };
+
   CellList<D> query_cells_;
   CellList<D> source_cells_;
   KdTree<D> tree_;
-  std::vector<Neighbor> found_;
-  std::vector<std::pair<std::uint32_t, double>> scratch_;
-  std::vector<Index> found_indices_;
-  std::vector<Index> start_;
+  std::vector<Part> parts_;
+  std::vector<Index> start_;  // of each query's list in its thread's part
   std::vector<Index> count_;
 };
 

@@ -4,6 +4,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/Threads.hpp"
 
 namespace lpm {
 
@@ -82,8 +83,10 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
   newV.resize(n);
   newu.resize(n);
   newP.resize(n);
-  SweepCounters counters;
-  for (std::size_t i = 0; i < n; ++i) {
+  std::int64_t lowered = 0, kept = 0;
+  const std::int64_t n_particles = static_cast<std::int64_t>(n);
+#pragma omp parallel for reduction(+ : lowered, kept) schedule(static) if (n_particles >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n_particles; ++i) {
     const Eos& eos = materials[p.material[i]];
     const SweepState s{p.V[i], p.u[i][axis], p.P[i]};
     const SweepMaterial mat{bulk_modulus_K(eos, s.P, s.V), gamma_of(eos)};
@@ -96,7 +99,7 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
       const auto dV = derivatives(*ops.left2, *ops.right2, axis, i, V, false);
       next = advance(limited_rate(s, mat, du, dP, dV, dt, fields.h[i], options.limiter, options.volume));
       ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
-      if (!ok) ++counters.lowered_to_first_order;
+      if (!ok) ++lowered;
     } else if (terms != SecondOrderTerms::None) {
       const auto du = derivatives(*ops.left2, *ops.right2, axis, i, uk, true);
       const auto dP = derivatives(*ops.left2, *ops.right2, axis, i, P, true);
@@ -104,7 +107,7 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
                                                       : OneSidedDerivatives{};
       next = advance(upwind_rate(s, mat, du, dP, dV, dt, terms, options.volume));
       ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
-      if (!ok) ++counters.lowered_to_first_order;
+      if (!ok) ++lowered;
     }
     if (!ok) {
       const auto du = derivatives(*ops.left1, *ops.right1, axis, i, uk, false);
@@ -112,7 +115,7 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
       next = advance(upwind_rate(s, mat, du, dP, {}, dt, SecondOrderTerms::None, options.volume));
       ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
       if (!ok) {
-        ++counters.kept_old_state;
+        ++kept;
         next = s;
       }
     }
@@ -120,12 +123,13 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
     newu[i] = next.u;
     newP[i] = next.P;
   }
-  for (std::size_t i = 0; i < n; ++i) {
+#pragma omp parallel for schedule(static) if (n_particles >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n_particles; ++i) {
     p.V[i] = newV[i];
     p.u[i][axis] = newu[i];
     p.P[i] = newP[i];
   }
-  return counters;
+  return SweepCounters{lowered, kept};
 }
 
 template SweepCounters sweep<1>(Particles<1>&, const std::vector<Eos>&, const AxisOperators<1>&,

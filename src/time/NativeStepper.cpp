@@ -5,6 +5,7 @@
 #include <limits>
 #include <stdexcept>
 
+#include "geometry/Threads.hpp"
 #include "scheme/RadialSource.hpp"
 
 namespace lpm {
@@ -45,7 +46,9 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   // geometry, so that rarefied regions still find their one-sided neighbours.
   h_.resize(p.size());
   double h_max = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  const std::int64_t n_fluid = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for reduction(max : h_max) schedule(static) if (n_fluid >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n_fluid; ++i) {
     const double mV = p.m[i] * p.V[i];
     h_[i] = options_.geometry_alpha == 0 ? std::pow(mV, 1.0 / D) : radial_spacing(options_.geometry_alpha, mV, p.x[i][0]);
     h_max = std::max(h_max, h_[i]);
@@ -68,46 +71,49 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     build_images<D>(p, box_, boundary_, radius, images_);
     source_positions<D>(p.x, images_, sources_);
   } else {
-    sources_ = p.x;
+    sources_.assign(p.x.begin(), p.x.end());
   }
   counters_.boundary_images = static_cast<std::int64_t>(images_.size());
   const std::span<const Vec<D>> x(sources_);
   search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
   const NeighborList& nl = neighbors_;
 
-  l_min_ = std::numeric_limits<double>::infinity();
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  double l_min = std::numeric_limits<double>::infinity();
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for reduction(min : l_min) schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
     const auto nb = nl.of(i);
-    if (!nb.empty()) l_min_ = std::min(l_min_, box_.displacement(p.x[i], x[nb[0]]).norm());
+    if (!nb.empty()) l_min = std::min(l_min, box_.displacement(p.x[i], x[nb[0]]).norm());
   }
+  l_min_ = l_min;
 
   const int order = spatial_order(options_.method);
   counters_.order_used = {};
   // All one-sided stencils of one order in one pass, so candidates are gathered once per particle.
   const std::vector<Stencil> stencils = one_sided_stencils(D);
-  auto build = [&](int q, std::array<std::array<WlsOperators<D>, 2>, D>& into) {
+  auto build = [&](int q, std::vector<WlsOperators<D>>& into) {
     WlsOptions o;
     o.weight = options_.weight;
     o.order = q;
     o.second_derivatives = q >= 2;
-    auto sets = build_operator_sets<D>(x, nl, box_, o, stencils);
-    for (std::size_t k = 0; k < sets.size(); ++k) into[stencils[k].axis][stencils[k].side < 0 ? 0 : 1] = std::move(sets[k]);
-    counters_.operator_builds += static_cast<std::int64_t>(sets.size());
+    o.axis_rows_only = true;  // a sweep along axis a applies only d/dx_a and d2/dx_a^2
+    build_operator_sets<D>(x, nl, box_, o, stencils, into, build_scratch_);
+    counters_.operator_builds += static_cast<std::int64_t>(into.size());
   };
   build(1, first_);
   if (order >= 2) build(2, second_);
-  for (int axis = 0; axis < D; ++axis) {
-    for (int side = 0; side < 2; ++side) {
-      const auto hist = count_orders<D>(order >= 2 ? second_[axis][side] : first_[axis][side]);
-      for (int q = 0; q < 5; ++q) counters_.order_used[q] += static_cast<std::int64_t>(hist[q]);
-    }
+  for (const auto& ops : order >= 2 ? second_ : first_) {
+    const auto hist = count_orders<D>(ops);
+    for (int q = 0; q < 5; ++q) counters_.order_used[q] += static_cast<std::int64_t>(hist[q]);
   }
 }
 
 template <int D>
 double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
   double s_max = 0.0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for reduction(max : s_max) schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
     const double c = sound_speed(materials_[p.material[i]], p.P[i], p.V[i]);
     s_max = std::max({s_max, c, p.u[i].cwiseAbs().maxCoeff()});
   }
@@ -150,7 +156,7 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
   }
   const bool radial = options_.geometry_alpha != 0;
   if (radial) radial_source(p, 0.5 * dt);
-  u_old_ = p.u;
+  u_old_.assign(p.u.begin(), p.u.end());
   // Strang sequence of (axis, fraction of dt); reversed on odd steps when alternating.
   std::array<std::pair<int, double>, 2 * D - 1> seq;
   for (int k = 0; k < D - 1; ++k) seq[k] = {k, 0.5};
@@ -160,10 +166,12 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
     for (auto& [axis, frac] : seq) axis = D - 1 - axis;
   }
   for (const auto& [axis, frac] : seq) {
-    AxisOperators<D> ops{&first_[axis][0], &first_[axis][1], nullptr, nullptr};
+    // one_sided_stencils order: set 2 axis is the right (+) side, 2 axis + 1 the left.
+    const std::size_t right = 2 * static_cast<std::size_t>(axis), left = right + 1;
+    AxisOperators<D> ops{&first_[left], &first_[right], nullptr, nullptr};
     if (spatial_order(options_.method) >= 2) {
-      ops.left2 = &second_[axis][0];
-      ops.right2 = &second_[axis][1];
+      ops.left2 = &second_[left];
+      ops.right2 = &second_[right];
     }
     extend_fields(p, axis);
     const SweepCounters c = sweep<D>(p, materials_, ops, SweepFields{uk_, P_, V_, h_}, axis, frac * dt,
@@ -172,7 +180,9 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
     counters_.kept_old_state += c.kept_old_state;
     ++counters_.sweeps;
   }
-  for (std::size_t i = 0; i < p.size(); ++i) p.x[i] = box_.wrap(p.x[i] + 0.5 * dt * (u_old_[i] + p.u[i]));
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i) p.x[i] = box_.wrap(p.x[i] + 0.5 * dt * (u_old_[i] + p.u[i]));
   if (radial) radial_source(p, 0.5 * dt);
   ++counters_.steps;
 }

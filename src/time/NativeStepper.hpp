@@ -71,8 +71,9 @@ class NativeStepper {
   std::vector<Eos> materials_;
   NativeOptions options_;
   StepCounters counters_;
-  std::array<std::array<WlsOperators<D>, 2>, D> first_{};   // [axis][side: 0 left, 1 right]
-  std::array<std::array<WlsOperators<D>, 2>, D> second_{};
+  // In the order of one_sided_stencils(D): x+, x-, y+, ...; built in place, storage reused.
+  std::vector<WlsOperators<D>> first_, second_;
+  OperatorBuildScratch<D> build_scratch_;
   SweepScratch scratch_;
   ConservativeScratch conservative_scratch_;
   BoundaryImages<D> images_;

@@ -126,7 +126,7 @@ int column_position(const FitScratch<D>& s, int k) {
 
 template <int D>
 bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
-                  const WlsOptions& options, int n_fit_rows, double* rows) {
+                  const WlsOptions& options, std::span<const int> solution_rows, double* rows) {
   const auto& mono = monomials<D>();
   const int m_begin = first_degree == 0 ? 0 : mono.end_of_degree[0];
   const int m_end = mono.end_of_degree[order];
@@ -135,25 +135,36 @@ bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, 
   if (n < m) return false;
   const double h = factorise(s, offsets, m_begin, m_end, options);
   if (h == 0.0 || s.qr.rank() < m) return false;
-  // pinv(B)^T e_k = Q [R^-T P^T e_k; 0] (B P = Q R, full rank).
+  // pinv(B)^T e_k = Q [R^-T P^T e_k; 0] (B P = Q R, full rank), all columns at once so that Q
+  // is applied in one pass over its reflectors.
   const auto R = s.qr.matrixQR().topLeftCorner(m, m).template triangularView<Eigen::Upper>();
-  for (int k = 0; k < std::min(n_fit_rows, m); ++k) {
-    s.y.setZero(n);
-    s.y(column_position(s, k)) = 1.0;
-    R.transpose().solveInPlace(s.y.head(m));
-    const int g = m_begin + k;
-    write_row(s, n, mono.factorial[g] / std::pow(h, mono.degree[g]), rows + static_cast<std::size_t>(k) * n);
+  const int n_out = static_cast<int>(solution_rows.size());
+  s.Y.setZero(n, n_out);
+  for (int r = 0; r < n_out; ++r) {
+    if (solution_rows[r] >= m) continue;
+    s.Y(column_position(s, solution_rows[r]), r) = 1.0;
+    R.transpose().solveInPlace(s.Y.col(r).head(m));
+  }
+  s.Y.applyOnTheLeft(s.qr.householderQ());
+  for (int r = 0; r < n_out; ++r) {
+    if (solution_rows[r] >= m) continue;
+    const int g = m_begin + solution_rows[r];
+    const double factor = mono.factorial[g] / std::pow(h, mono.degree[g]);
+    double* row = rows + static_cast<std::size_t>(r) * n;
+    for (int j = 0; j < n; ++j) row[j] = s.Y(j, r) * s.sqrt_w(j) * factor;
   }
   return true;
 }
 
 template <int D>
-void fit_linear_min_norm(FitScratch<D>& s, std::span<const Vec<D>> offsets, const WlsOptions& options, double* rows) {
+void fit_linear_min_norm(FitScratch<D>& s, std::span<const Vec<D>> offsets, const WlsOptions& options,
+                         std::span<const int> solution_rows, double* rows) {
   const auto& mono = monomials<D>();
   const int n = static_cast<int>(offsets.size());
   const double h = factorise(s, offsets, mono.end_of_degree[0], mono.end_of_degree[1], options);
   if (h == 0.0) {
-    std::fill(rows, rows + static_cast<std::size_t>(D) * n, 0.0);
+    for (std::size_t r = 0; r < solution_rows.size(); ++r)
+      if (solution_rows[r] < D) std::fill(rows + r * n, rows + (r + 1) * n, 0.0);
     return;
   }
   // pinv(B) = P pinv(R) Q^T with R padded to D x D; the SVD of that tiny R gives pinv(R).
@@ -172,11 +183,12 @@ void fit_linear_min_norm(FitScratch<D>& s, std::span<const Vec<D>> offsets, cons
       if (sv(a) > options.rank_tolerance * sv(0)) inv(a) = 1.0 / sv(a);
     pinv_R = svd.matrixV() * inv.asDiagonal() * svd.matrixU().transpose();
   }
-  for (int k = 0; k < D; ++k) {
+  for (std::size_t r = 0; r < solution_rows.size(); ++r) {
+    if (solution_rows[r] >= D) continue;
     s.y.setZero(n);
-    const int sigma = column_position(s, k);
+    const int sigma = column_position(s, solution_rows[r]);
     for (int a = 0; a < top; ++a) s.y(a) = pinv_R(sigma, a);
-    write_row(s, n, 1.0 / h, rows + static_cast<std::size_t>(k) * n);
+    write_row(s, n, 1.0 / h, rows + r * n);
   }
 }
 
@@ -199,11 +211,16 @@ int fit_derivatives(std::span<const Vec<D>> offsets, const WlsOptions& options, 
   if (rows.size() < static_cast<std::size_t>(n_rows) * n) throw std::invalid_argument("fit_derivatives: rows too short");
   std::fill(rows.begin(), rows.begin() + static_cast<std::size_t>(n_rows) * n, 0.0);
   auto& s = workspace.impl().fit;
+  std::array<int, 9> all_rows;
+  for (int r = 0; r < n_rows; ++r) all_rows[r] = r;
+  const std::span<const int> solution_rows(all_rows.data(), n_rows);
   for (int p = options.order; p >= 1; --p)
-    if (fit_at_order(s, offsets, p, 1, options, n_rows, rows.data())) return p;
-  if (n > 0) fit_linear_min_norm(s, offsets, options, rows.data());
+    if (fit_at_order(s, offsets, p, 1, options, solution_rows, rows.data())) return p;
+  if (n > 0) fit_linear_min_norm(s, offsets, options, solution_rows, rows.data());
   return 0;
 }
+
+constexpr int kValueRow = 0;  // the constant monomial's coefficient
 
 template <int D>
 int fit_value(std::span<const Vec<D>> offsets, const WlsOptions& options, WlsWorkspace<D>& workspace,
@@ -215,7 +232,7 @@ int fit_value(std::span<const Vec<D>> offsets, const WlsOptions& options, WlsWor
   if (n == 0) return -1;
   auto& s = workspace.impl().fit;
   for (int p = options.order; p >= 1; --p)
-    if (fit_at_order(s, offsets, p, 0, options, 1, weights.data())) return p;
+    if (fit_at_order(s, offsets, p, 0, options, std::span<const int>(&kValueRow, 1), weights.data())) return p;
   // Weighted mean; coincident points (all offsets zero) share equally.
   double h = 0.0;
   for (const auto& d : offsets) h = std::max(h, d.norm());
@@ -236,9 +253,10 @@ int fit_value(std::span<const Vec<D>> offsets, const WlsOptions& options, WlsWor
 
 #define LPM_WLS_FIT_INSTANTIATE(D)                                                                            \
   template class WlsWorkspace<D>;                                                                            \
-  template bool fit_at_order<D>(FitScratch<D>&, std::span<const Vec<D>>, int, int, const WlsOptions&, int,   \
-                                double*);                                                                    \
-  template void fit_linear_min_norm<D>(FitScratch<D>&, std::span<const Vec<D>>, const WlsOptions&, double*); \
+  template bool fit_at_order<D>(FitScratch<D>&, std::span<const Vec<D>>, int, int, const WlsOptions&,      \
+                                std::span<const int>, double*);                                              \
+  template void fit_linear_min_norm<D>(FitScratch<D>&, std::span<const Vec<D>>, const WlsOptions&,          \
+                                       std::span<const int>, double*);                                       \
   template int fit_derivatives<D>(std::span<const Vec<D>>, const WlsOptions&, WlsWorkspace<D>&,              \
                                   std::span<double>);                                                        \
   template int fit_value<D>(std::span<const Vec<D>>, const WlsOptions&, WlsWorkspace<D>&, std::span<double>);

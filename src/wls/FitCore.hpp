@@ -18,6 +18,7 @@ struct FitScratch {
   using PointVector = Eigen::Matrix<double, Eigen::Dynamic, 1, Eigen::ColMajor, kMaxPoints, 1>;
 
   Matrix B;
+  Matrix Y;  // solution columns, one per derivative row
   PointVector sqrt_w, y;
   Eigen::ColPivHouseholderQR<Matrix> qr{kMaxPoints, kMaxMonomials};
 };
@@ -39,15 +40,18 @@ struct WlsWorkspace<D>::Impl {
   std::vector<double> rows;
 };
 
-// Full-rank fit of monomials of degree first_degree..order (first_degree 0 or 1); writes the
-// first min(n_fit_rows, M) solution rows (n = offsets.size() entries each). False when there
-// are fewer points than monomials or the QR finds the matrix rank-deficient.
+// Full-rank fit of monomials of degree first_degree..order (first_degree 0 or 1); output row r
+// (n = offsets.size() entries) is solution row solution_rows[r] (coefficient of monomial
+// first_degree-based index), left untouched when that index is >= M. False when there are fewer
+// points than monomials or the QR finds the matrix rank-deficient.
 template <int D>
 bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
-                  const WlsOptions& options, int n_fit_rows, double* rows);
+                  const WlsOptions& options, std::span<const int> solution_rows, double* rows);
 
-// Minimum-norm linear fit (D rows), for point sets that cannot support any full-rank fit.
+// Minimum-norm linear fit, for point sets that cannot support any full-rank fit: output row r
+// is first derivative solution_rows[r], left untouched when that index is >= D.
 template <int D>
-void fit_linear_min_norm(FitScratch<D>& s, std::span<const Vec<D>> offsets, const WlsOptions& options, double* rows);
+void fit_linear_min_norm(FitScratch<D>& s, std::span<const Vec<D>> offsets, const WlsOptions& options,
+                         std::span<const int> solution_rows, double* rows);
 
 }  // namespace lpm

@@ -6,6 +6,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "geometry/Threads.hpp"
 #include "wls/FitCore.hpp"
 
 namespace lpm {
@@ -25,8 +26,6 @@ void gather(WlsWorkspace<D>& ws, std::span<const Vec<D>> x, const NeighborList& 
   c.clear();
   double r_far = 0.0;
   for (const Index j : nl.of(i)) {
-    if (j < 0 || static_cast<std::size_t>(j) >= x.size())
-      throw std::invalid_argument("build_operators: neighbour index " + std::to_string(j) + " out of range");
     const Vec<D> d = box.displacement(x[i], x[j]);
     const double r = d.norm();
     r_far = std::max(r_far, r);
@@ -142,7 +141,8 @@ void select(WlsWorkspace<D>& ws, const WlsOptions& o, int order, const Attempt& 
 
 // Fits query i (candidates gathered) into w.rows / w.chosen; returns the order reached.
 template <int D>
-int fit_query(WlsWorkspace<D>& ws, const WlsOptions& o, int n_rows) {
+int fit_query(WlsWorkspace<D>& ws, const WlsOptions& o, std::span<const int> solution_rows) {
+  const int n_rows = static_cast<int>(solution_rows.size());
   auto& w = ws.impl();
   std::array<Attempt, 3> tries;
   const int n_tries = attempts(o, tries);
@@ -156,12 +156,99 @@ int fit_query(WlsWorkspace<D>& ws, const WlsOptions& o, int n_rows) {
     for (int t = 0; t < n_tries; ++t) {
       load(p, tries[t]);
       if (static_cast<int>(w.chosen.size()) < stencil_minimum(D, p)) continue;
-      if (fit_at_order(w.fit, std::span<const Vec<D>>(w.offsets), p, 1, o, n_rows, w.rows.data())) return p;
+      if (fit_at_order(w.fit, std::span<const Vec<D>>(w.offsets), p, 1, o, solution_rows, w.rows.data())) return p;
     }
   }
   load(1, tries[n_tries - 1]);
-  if (!w.chosen.empty()) fit_linear_min_norm(w.fit, std::span<const Vec<D>>(w.offsets), o, w.rows.data());
+  if (!w.chosen.empty()) fit_linear_min_norm(w.fit, std::span<const Vec<D>>(w.offsets), o, solution_rows, w.rows.data());
   return 0;
+}
+
+// The rows a set stores: their fit solution indices (= row_of<D> of the full layout) and the
+// Derivative -> row map. Returns the row count.
+template <int D>
+int row_layout(const WlsOptions& o, std::array<std::int8_t, 9>& row, std::array<int, 9>& solution_rows) {
+  row.fill(-1);
+  std::array<Derivative, 9> built{};
+  int n = 0;
+  if (o.axis_rows_only) {
+    built[n++] = first_derivative(o.stencil.axis);
+    if (o.second_derivatives) built[n++] = second_derivative(o.stencil.axis, o.stencil.axis);
+  } else {
+    for (int r = 0; r < derivative_row_count(D, o.second_derivatives); ++r) built[n++] = derivative_of_row<D>(r);
+  }
+  for (int r = 0; r < n; ++r) {
+    row[static_cast<int>(built[r])] = static_cast<std::int8_t>(r);
+    solution_rows[r] = row_of<D>(built[r]);
+  }
+  return n;
+}
+
+std::vector<WlsOptions> per_stencil_options(const WlsOptions& options, std::span<const Stencil> stencils, int dim) {
+  std::vector<WlsOptions> per_stencil;
+  for (const auto& st : stencils) {
+    per_stencil.push_back(options);
+    per_stencil.back().stencil = st;
+    validate(per_stencil.back(), dim);
+  }
+  return per_stencil;
+}
+
+template <int D>
+void check_range(std::span<const Vec<D>> positions, const NeighborList& neighbors, std::size_t first, std::size_t last) {
+  if (first > last || last > neighbors.size() || last > positions.size())
+    throw std::invalid_argument("build_operators: query range outside the neighbour list or positions");
+  for (Index k = neighbors.offsets[first]; k < neighbors.offsets[last]; ++k) {
+    const Index j = neighbors.indices[k];
+    if (j < 0 || static_cast<std::size_t>(j) >= positions.size())
+      throw std::invalid_argument("build_operators: neighbour index " + std::to_string(j) + " out of range");
+  }
+}
+
+// Rows of queries [first, last) into `sets` (offsets from 0), reusing their storage. Never throws
+// for checked inputs, so it may run inside a parallel region.
+template <int D>
+void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
+                 std::span<const WlsOptions> per_stencil, std::size_t first, std::size_t last,
+                 std::vector<WlsOperators<D>>& sets, WlsWorkspace<D>& ws) {
+  const std::size_t n_queries = last - first;
+  sets.resize(per_stencil.size());
+  std::vector<std::array<int, 9>> solution_rows(sets.size());
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    auto& ops = sets[s];
+    ops.stencil = per_stencil[s].stencil;
+    ops.order = per_stencil[s].order;
+    ops.n_rows = row_layout<D>(per_stencil[s], ops.row, solution_rows[s]);
+    const int n_rows = ops.n_rows;
+    ops.coincident_ignored = 0;
+    ops.offsets.assign(1, 0);
+    ops.neighbors.clear();
+    ops.weights.clear();
+    ops.order_used.clear();
+    const std::size_t expected = n_queries * stencil_target(D, ops.order, ops.stencil.kind);
+    ops.offsets.reserve(n_queries + 1);
+    ops.neighbors.reserve(expected);
+    ops.weights.reserve(expected * n_rows);
+    ops.order_used.reserve(n_queries);
+  }
+  auto& w = ws.impl();
+  w.candidates.reserve(256);
+  w.offsets.reserve(max_stencil_size<D>());
+  w.chosen.reserve(max_stencil_size<D>());
+  w.rows.reserve(static_cast<std::size_t>(max_stencil_size<D>()) * derivative_row_count(D, true));
+  for (std::size_t i = first; i < last; ++i) {
+    std::size_t coincident = 0;
+    gather(ws, positions, neighbors, box, i, coincident);
+    for (std::size_t s = 0; s < sets.size(); ++s) {
+      auto& ops = sets[s];
+      ops.coincident_ignored += coincident;
+      const std::span<const int> rows(solution_rows[s].data(), static_cast<std::size_t>(ops.n_rows));
+      ops.order_used.push_back(static_cast<std::int8_t>(fit_query(ws, per_stencil[s], rows)));
+      for (const int k : w.chosen) ops.neighbors.push_back(w.candidates[k].j);
+      ops.weights.insert(ops.weights.end(), w.rows.begin(), w.rows.end());
+      ops.offsets.push_back(static_cast<Index>(ops.neighbors.size()));
+    }
+  }
 }
 
 }  // namespace
@@ -171,48 +258,69 @@ std::vector<WlsOperators<D>> build_operator_sets(std::span<const Vec<D>> positio
                                                  const Box<D>& box, const WlsOptions& options,
                                                  std::span<const Stencil> stencils, std::size_t first,
                                                  std::size_t last) {
-  std::vector<WlsOptions> per_stencil;
-  for (const auto& st : stencils) {
-    per_stencil.push_back(options);
-    per_stencil.back().stencil = st;
-    validate(per_stencil.back(), D);
-  }
-  if (first > last || last > neighbors.size() || last > positions.size())
-    throw std::invalid_argument("build_operators: query range outside the neighbour list or positions");
-  const std::size_t n_queries = last - first;
-  const int n_rows = derivative_row_count(D, options.second_derivatives);
-  std::vector<WlsOperators<D>> sets(stencils.size());
-  for (std::size_t s = 0; s < sets.size(); ++s) {
-    auto& ops = sets[s];
-    ops.stencil = stencils[s];
-    ops.order = options.order;
-    ops.n_rows = n_rows;
-    const std::size_t expected = n_queries * stencil_target(D, options.order, stencils[s].kind);
-    ops.offsets.reserve(n_queries + 1);
-    ops.neighbors.reserve(expected);
-    ops.weights.reserve(expected * n_rows);
-    ops.order_used.reserve(n_queries);
-  }
-
+  const std::vector<WlsOptions> per_stencil = per_stencil_options(options, stencils, D);
+  check_range(positions, neighbors, first, last);
+  std::vector<WlsOperators<D>> sets;
+  if (stencils.empty()) return sets;
   WlsWorkspace<D> ws;
-  auto& w = ws.impl();
-  w.candidates.reserve(256);
-  w.offsets.reserve(max_stencil_size<D>());
-  w.chosen.reserve(max_stencil_size<D>());
-  w.rows.reserve(static_cast<std::size_t>(max_stencil_size<D>()) * n_rows);
-  for (std::size_t i = first; i < last; ++i) {
-    std::size_t coincident = 0;
-    gather(ws, positions, neighbors, box, i, coincident);
+  build_range<D>(positions, neighbors, box, per_stencil, first, last, sets, ws);
+  return sets;
+}
+
+template <int D>
+void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
+                         const WlsOptions& options, std::span<const Stencil> stencils,
+                         std::vector<WlsOperators<D>>& sets, OperatorBuildScratch<D>& scratch) {
+  const std::vector<WlsOptions> per_stencil = per_stencil_options(options, stencils, D);
+  const std::size_t n = neighbors.size();
+  check_range(positions, neighbors, 0, n);
+  sets.resize(stencils.size());
+  if (stencils.empty()) return;
+  const int threads = threads_for(n);
+  if (scratch.workspaces.size() < static_cast<std::size_t>(threads)) scratch.workspaces.resize(threads);
+  if (threads == 1) {
+    build_range<D>(positions, neighbors, box, per_stencil, 0, n, sets, scratch.workspaces[0]);
+    return;
+  }
+  if (scratch.parts.size() < static_cast<std::size_t>(threads)) scratch.parts.resize(threads);
+#pragma omp parallel num_threads(threads)
+  {
+    const int t = thread_index();
+    const auto [first, last] = part_range(n, t, thread_count());
+    build_range<D>(positions, neighbors, box, per_stencil, first, last, scratch.parts[t], scratch.workspaces[t]);
+#pragma omp barrier
+#pragma omp single
     for (std::size_t s = 0; s < sets.size(); ++s) {
       auto& ops = sets[s];
-      ops.coincident_ignored += coincident;
-      ops.order_used.push_back(static_cast<std::int8_t>(fit_query(ws, per_stencil[s], n_rows)));
-      for (const int k : w.chosen) ops.neighbors.push_back(w.candidates[k].j);
-      ops.weights.insert(ops.weights.end(), w.rows.begin(), w.rows.end());
-      ops.offsets.push_back(static_cast<Index>(ops.neighbors.size()));
+      ops.stencil = per_stencil[s].stencil;
+      ops.order = per_stencil[s].order;
+      ops.n_rows = scratch.parts[0][s].n_rows;
+      ops.row = scratch.parts[0][s].row;
+      ops.coincident_ignored = 0;
+      std::size_t len = 0;
+      for (int u = 0; u < thread_count(); ++u) {
+        ops.coincident_ignored += scratch.parts[u][s].coincident_ignored;
+        len += scratch.parts[u][s].neighbors.size();
+      }
+      ops.offsets.resize(n + 1);
+      ops.neighbors.resize(len);
+      ops.weights.resize(len * static_cast<std::size_t>(ops.n_rows));
+      ops.order_used.resize(n);
+    }
+    // Implicit barrier after single: every thread copies its part into place.
+    for (std::size_t s = 0; s < sets.size(); ++s) {
+      auto& ops = sets[s];
+      const auto& part = scratch.parts[t][s];
+      Index base = 0;
+      for (int u = 0; u < t; ++u) base += static_cast<Index>(scratch.parts[u][s].neighbors.size());
+      for (std::size_t q = 0; q < last - first; ++q) ops.offsets[first + q + 1] = base + part.offsets[q + 1];
+      std::copy(part.neighbors.begin(), part.neighbors.end(), ops.neighbors.begin() + base);
+      std::copy(part.weights.begin(), part.weights.end(),
+                ops.weights.begin() + static_cast<std::size_t>(base) * ops.n_rows);
+      std::copy(part.order_used.begin(), part.order_used.end(), ops.order_used.begin() + first);
     }
   }
-  return sets;
+  for (auto& ops : sets) ops.offsets[0] = 0;
 }
 
 template <int D>
@@ -245,7 +353,7 @@ WlsOperators<D> build_operators(std::span<const Vec<D>> positions, const Neighbo
 
 template <int D>
 void append_rows(WlsOperators<D>& into, const WlsOperators<D>& rows) {
-  if (into.n_rows != rows.n_rows) throw std::invalid_argument("append_rows: operator sets differ in rows");
+  if (into.n_rows != rows.n_rows || into.row != rows.row) throw std::invalid_argument("append_rows: operator sets differ in rows");
   const Index base = into.offsets.back();
   for (std::size_t k = 1; k < rows.offsets.size(); ++k) into.offsets.push_back(base + rows.offsets[k]);
   into.neighbors.insert(into.neighbors.end(), rows.neighbors.begin(), rows.neighbors.end());
@@ -263,7 +371,7 @@ std::array<std::size_t, 5> count_orders(const WlsOperators<D>& ops) {
 
 template <int D>
 void apply(const WlsOperators<D>& ops, Derivative which, std::span<const double> f, std::span<double> out) {
-  const int row = row_of<D>(which);
+  const int row = ops.row[static_cast<int>(which)];
   if (row < 0 || row >= ops.n_rows) throw std::invalid_argument("apply: derivative not built in these operators");
   if (out.size() != ops.size()) throw std::invalid_argument("apply: output size differs from the number of queries");
   for (std::size_t i = 0; i < ops.size(); ++i) out[i] = apply(ops, which, i, f);
@@ -287,6 +395,9 @@ void apply_all(const WlsOperators<D>& ops, std::span<const double> f, std::span<
   template std::vector<WlsOperators<D>> build_operator_sets<D>(std::span<const Vec<D>>, const NeighborList&,       \
                                                                const Box<D>&, const WlsOptions&,                  \
                                                                std::span<const Stencil>);                         \
+  template void build_operator_sets<D>(std::span<const Vec<D>>, const NeighborList&, const Box<D>&,             \
+                                       const WlsOptions&, std::span<const Stencil>, std::vector<WlsOperators<D>>&, \
+                                       OperatorBuildScratch<D>&);                                                  \
   template void append_rows<D>(WlsOperators<D>&, const WlsOperators<D>&);                                  \
   template std::array<std::size_t, 5> count_orders<D>(const WlsOperators<D>&);                             \
   template void apply<D>(const WlsOperators<D>&, Derivative, std::span<const double>, std::span<double>); \

@@ -17,11 +17,13 @@
 //      Order 0 is the minimum-norm linear fit (Fit.hpp), or an empty row when no point is eligible.
 //   order_used records the order obtained per particle; count_orders() tallies it.
 //
-// Building is parallel-ready: build_operators over disjoint query ranges shares nothing mutable
-// (each call owns its workspace and output); concatenate the pieces with append_rows.
-// Allocation: the fit itself allocates nothing (Fit.hpp); the outputs are reserved for the target
-// stencil size and grow geometrically only when ties or growth exceed it, and the candidate
-// scratch grows only when a neighbour list is longer than every earlier one.
+// Threads: build_operator_sets into an OperatorBuildScratch cuts the queries into one range per
+// OpenMP thread, each built with its own workspace into its own part, then copied into place.
+// A query's rows depend only on its own candidates, so the result is bit-identical for any
+// thread count.
+// Allocation: the fit itself allocates nothing (Fit.hpp); building into existing sets reuses
+// their storage (and the scratch's), so a build per step allocates only when stencils grow;
+// the candidate scratch grows only when a neighbour list is longer than every earlier one.
 #include <array>
 #include <cassert>
 #include <cstdint>
@@ -75,7 +77,10 @@ template <int D>
 struct WlsOperators {
   Stencil stencil{};
   int order = 0;   // requested
-  int n_rows = 0;  // derivative_row_count(D, second derivatives requested)
+  int n_rows = 0;  // derivative_row_count(D, second derivatives requested), or 1-2 with axis_rows_only
+  // Row of each Derivative (indexed by the enum) in the weight blocks, -1 when not built;
+  // row_of<D> unless the set was built with axis_rows_only.
+  std::array<std::int8_t, 9> row = {-1, -1, -1, -1, -1, -1, -1, -1, -1};
   // Query i uses neighbors[offsets[i] .. offsets[i+1]); its weights are the n_rows x len block
   // starting at weights[offsets[i] * n_rows], row-major (one contiguous row per derivative).
   std::vector<Index> offsets{0};
@@ -117,6 +122,19 @@ std::vector<WlsOperators<D>> build_operator_sets(std::span<const Vec<D>> positio
                                                  const Box<D>& box, const WlsOptions& options,
                                                  std::span<const Stencil> stencils);
 
+// Per-thread parts and workspaces of the building overload below, kept between builds.
+template <int D>
+struct OperatorBuildScratch {
+  std::vector<std::vector<WlsOperators<D>>> parts;  // [thread][stencil]
+  std::vector<WlsWorkspace<D>> workspaces;
+};
+
+// As above for all queries, into `sets` (resized to stencils.size(); storage reused), threaded.
+template <int D>
+void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
+                         const WlsOptions& options, std::span<const Stencil> stencils,
+                         std::vector<WlsOperators<D>>& sets, OperatorBuildScratch<D>& scratch);
+
 // x+, x-, y+, y-, z+, z- (the first 2 dim of them) of one_sided or upwind_biased kind.
 std::vector<Stencil> one_sided_stencils(int dim, StencilKind kind = StencilKind::one_sided);
 
@@ -131,7 +149,7 @@ std::array<std::size_t, 5> count_orders(const WlsOperators<D>& ops);
 // Derivative at query i; f is indexed like the source positions (fluid then ghosts).
 template <int D>
 inline double apply(const WlsOperators<D>& ops, Derivative which, std::size_t i, std::span<const double> f) {
-  const int row = row_of<D>(which);
+  const int row = ops.row[static_cast<int>(which)];
   assert(row >= 0 && row < ops.n_rows);
   const Index begin = ops.offsets[i];
   const std::size_t len = static_cast<std::size_t>(ops.offsets[i + 1] - begin);

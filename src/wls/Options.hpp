@@ -33,6 +33,9 @@ struct WlsOptions {
   // 0 selects the kind's default (default_weight_param).
   double weight_param = 0.0;
   bool second_derivatives = true;  // rows xx, xy, ... ; skip them for first-order runs
+  // Operator sets only: build just the rows along the stencil's axis a, d/dx_a (and d2/dx_a^2
+  // with second_derivatives), which is all a directional sweep applies. The fit is unchanged.
+  bool axis_rows_only = false;
   double cone_half_angle_deg = 60.0;  // one-sided / upwind-biased cone around the axis, (0, 90]
   Stencil stencil{};
   // A fit counts as rank-deficient when a QR pivot (offsets scaled to the unit ball) falls below

@@ -1,0 +1,99 @@
+// Threaded particle loops give bit-identical results to the serial run: a 2D Sod-like jump
+// across x with walls in x and periodic y, Beam-Warming limited (limiter, first-order fallback,
+// wall mirrors all active), ten native steps with 1 and with 2 OpenMP threads, then the
+// method-of-lines right-hand side (limited, order 2) at the final state. Exact equality is the
+// contract: each particle writes only its own outputs and the only reductions are min/max.
+#include <catch2/catch.hpp>
+
+#include <vector>
+
+#ifdef _OPENMP
+#include <omp.h>
+#endif
+
+#include "mol/SemiDiscretisation.hpp"
+#include "time/NativeStepper.hpp"
+
+using namespace lpm;
+
+namespace {
+
+void set_threads(int n) {
+#ifdef _OPENMP
+  omp_set_num_threads(n);
+#else
+  (void)n;
+#endif
+}
+
+Particles<2> jump(int nx, int ny, const Box<2>& box) {
+  Particles<2> p;
+  const double h = (box.hi[0] - box.lo[0]) / nx;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const Vec<2> x{box.lo[0] + (i + 0.5) * h, box.lo[1] + (j + 0.5) * h};
+      const bool left = x[0] < 0.0;
+      const double V = left ? 1.0 : 8.0, P = left ? 1.0 : 0.1;
+      p.push_back(x, Vec<2>::Zero(), V, P, h * h / V, static_cast<std::int64_t>(p.size()), 0);
+    }
+  return p;
+}
+
+struct Run {
+  Particles<2> p;
+  StepCounters counters;
+  std::vector<double> ydot;
+};
+
+Run run(int threads) {
+  set_threads(threads);
+  Box<2> box;
+  box.lo = Vec<2>{-0.5, 0.0};
+  box.hi = Vec<2>{0.5, 0.1};
+  box.periodic = {false, true};
+  BoundaryKinds<2> kinds;
+  kinds[0] = {BoundaryKind::Wall, BoundaryKind::Wall};
+  kinds[1] = {BoundaryKind::Periodic, BoundaryKind::Periodic};
+  NativeOptions o;
+  o.method = SchemeMethod::BeamWarmingLimited;
+  NativeStepper<2> stepper(box, kinds, {Polytropic{1.4}}, o);
+  Run r{jump(200, 20, box), {}, {}};
+  for (int s = 0; s < 10; ++s) {
+    stepper.prepare(r.p);
+    stepper.step(r.p, stepper.stable_dt(r.p, 0.5));
+  }
+  r.counters = stepper.counters();
+  MolOptions mo;
+  mo.spatial_order = 2;
+  mo.limited = true;
+  SemiDiscretisation<2> sd(box, kinds, {Polytropic{1.4}}, r.p, mo);
+  std::vector<double> y(sd.state_size());
+  r.ydot.resize(sd.state_size());
+  sd.pack(r.p, y);
+  REQUIRE(sd.rhs(0.0, y, r.ydot) == 0);
+  set_threads(1);
+  return r;
+}
+
+}  // namespace
+
+TEST_CASE("2 threads reproduce the serial native steps and MOL rhs bit for bit", "[threads]") {
+  const Run one = run(1), two = run(2);
+  REQUIRE(one.p.size() == two.p.size());
+  std::size_t differing = 0;
+  for (std::size_t i = 0; i < one.p.size(); ++i) {
+    const bool same = one.p.x[i] == two.p.x[i] && one.p.u[i] == two.p.u[i] && one.p.V[i] == two.p.V[i] &&
+                      one.p.P[i] == two.p.P[i] && one.p.id[i] == two.p.id[i];
+    if (!same) ++differing;
+  }
+  CHECK(differing == 0);
+  CHECK(one.counters.lowered_to_first_order == two.counters.lowered_to_first_order);
+  CHECK(one.counters.kept_old_state == two.counters.kept_old_state);
+  CHECK(one.counters.order_used == two.counters.order_used);
+  CHECK(one.counters.boundary_images == two.counters.boundary_images);
+  CHECK(one.ydot == two.ydot);
+  // The run must have moved the state, or equality would prove nothing.
+  double u_max = 0.0;
+  for (const auto& u : one.p.u) u_max = std::max(u_max, u.norm());
+  CHECK(u_max > 0.1);
+}
