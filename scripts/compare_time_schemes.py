@@ -44,7 +44,6 @@ import re
 import subprocess
 import sys
 import time
-import tomllib
 
 import h5py
 import numpy as np
@@ -54,7 +53,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-from convergence import (FIELDS, NORMS, domain_length, fmt, load_problem, positive_int,  # noqa: E402
+from convergence import (FIELDS, NORMS, fmt, positive_int, read_problem_length,  # noqa: E402
                          run_error, run_lpm, time_overrides)
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
@@ -407,12 +406,10 @@ def parse_args(argv):
 
 def main(argv=None):
     args = parse_args(argv)
-    try:
-        problem = load_problem(args.problem)
-        length = domain_length(problem)
-    except (OSError, tomllib.TOMLDecodeError, KeyError, TypeError, ValueError, IndexError) as error:
-        print(f"compare_time_schemes: cannot read the domain from {args.problem}: {error!r}", file=sys.stderr)
+    read = read_problem_length(args.problem, "compare_time_schemes")
+    if read is None:
         return 2
+    problem, length = read
     if not args.lpm.is_file():
         print(f"compare_time_schemes: no lpm binary at {args.lpm} (use --lpm PATH)", file=sys.stderr)
         return 2

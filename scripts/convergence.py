@@ -232,17 +232,26 @@ def parse_args(argv):
     return args
 
 
-def main(argv=None):
-    args = parse_args(argv)
+def read_problem_length(path, tool):
+    """The parsed problem and its domain length along x, or None after saying why on stderr."""
     try:
-        problem = load_problem(args.problem)
+        problem = load_problem(path)
         length = domain_length(problem)
     except (OSError, tomllib.TOMLDecodeError, KeyError, TypeError, ValueError, IndexError) as error:
-        print(f"convergence: cannot read the domain from {args.problem}: {error!r}", file=sys.stderr)
-        return 2
+        print(f"{tool}: cannot read the domain from {path}: {error!r}", file=sys.stderr)
+        return None
     if not length > 0:
-        print(f"convergence: {args.problem}: domain length along x is {length}", file=sys.stderr)
+        print(f"{tool}: {path}: domain length along x is {length}", file=sys.stderr)
+        return None
+    return problem, length
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    read = read_problem_length(args.problem, "convergence")
+    if read is None:
         return 2
+    problem, length = read
     if not args.lpm.is_file():
         print(f"convergence: no lpm binary at {args.lpm} (use --lpm PATH)", file=sys.stderr)
         return 2
