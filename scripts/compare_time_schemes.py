@@ -37,7 +37,6 @@ Bad arguments or an unusable lpm exit with 2.
 """
 
 import argparse
-import csv
 import math
 import pathlib
 import re
@@ -54,7 +53,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 from convergence import (FIELDS, NORMS, fmt, positive_int, read_problem_length,  # noqa: E402
-                         run_error, run_lpm, time_overrides)
+                         run_error, run_lpm, time_overrides, write_csv)
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 DEFAULT_LPM = REPO / "build" / "src" / "app" / "lpm"
@@ -339,15 +338,6 @@ def cheapest_table(rows, levels):
     return "\n".join(lines)
 
 
-def write_csv(rows, path):
-    with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
-        writer.writeheader()
-        for r in rows:
-            writer.writerow({k: ("" if r[k] is None else repr(r[k]) if isinstance(r[k], float) else r[k])
-                             for k in CSV_COLUMNS})
-
-
 def plot(rows, path, title):
     fig, axes = plt.subplots(1, 2, figsize=(14, 6), sharey=True)
     families = list(dict.fromkeys(r["family"] for r in rows))
@@ -436,7 +426,7 @@ def main(argv=None):
     print("\n(* on the Pareto front of error against loop seconds)\n")
     levels = args.levels if args.levels is not None else default_levels([r["error"] for r in rows])
     print(cheapest_table(rows, levels))
-    write_csv(rows, args.output_dir / "work_precision.csv")
+    write_csv(rows, args.output_dir / "work_precision.csv", CSV_COLUMNS)
     particles = f", N = {args.particles}" if args.particles else ""
     when = f", t = {end_time:g}"
     plot(rows, args.output_dir / "work_precision.png", f"{name}: {args.field} {args.norm} error{when}{particles}")

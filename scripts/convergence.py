@@ -176,13 +176,14 @@ def markdown_table(rows, field, norm):
     return "\n".join(lines)
 
 
-def write_csv(rows, path):
+def write_csv(rows, path, columns=CSV_COLUMNS):
+    """Rows as CSV: floats at full precision (repr), None as an empty cell."""
     with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=CSV_COLUMNS)
+        writer = csv.DictWriter(f, fieldnames=columns)
         writer.writeheader()
         for r in rows:
             writer.writerow({k: ("" if r[k] is None else repr(r[k]) if isinstance(r[k], float) else r[k])
-                             for k in CSV_COLUMNS})
+                             for k in columns})
 
 
 def plot(rows, methods, path, title):

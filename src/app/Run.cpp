@@ -104,15 +104,19 @@ class RunOutput {
     meta_.library_versions = library_versions();
     for (const auto& k : spec.resolved) meta_.scheme_parameters.emplace_back(k.path, k.value);
   }
-  void write(const Particles<D>& p, double t, long step, const std::filesystem::path& file) {
+  // Writes a snapshot file outside the series (e.g. last_good.h5).
+  SnapshotRecord write(const Particles<D>& p, double t, long step, const std::filesystem::path& file) {
     const auto t0 = Clock::now();
-    write_snapshot<D>(file, p, internal_energies(p, materials_), t, step, index_, meta_, spec_.output.fields);
+    SnapshotRecord rec =
+        write_snapshot<D>(file, p, internal_energies(p, materials_), t, step, index_, meta_, spec_.output.fields);
     seconds_ += seconds_since(t0);
+    return rec;
   }
+  // The next snapshot of the series, listed in snapshots.xmf.
   void snapshot(const Particles<D>& p, double t, long step) {
+    SnapshotRecord rec = write(p, t, step, dir_ / snapshot_file_name(index_));
     const auto t0 = Clock::now();
-    series_.add(write_snapshot<D>(dir_ / snapshot_file_name(index_), p, internal_energies(p, materials_), t, step,
-                                  index_, meta_, spec_.output.fields));
+    series_.add(std::move(rec));
     seconds_ += seconds_since(t0);
     ++index_;
   }
