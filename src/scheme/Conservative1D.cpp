@@ -70,6 +70,11 @@ std::array<double, 3> from_characteristics(const Characteristics& w, double K, d
   return {(w.w0 - dP) / K, (w.wp - w.wm) / (2.0 * Z), dP};
 }
 
+// The state half a cell from the centre value w along the slope d, towards the high (+1) or low (-1) face.
+FaceState at_face(const FaceState& w, const std::array<double, 3>& d, double side) {
+  return {w.V + 0.5 * side * d[0], w.u + 0.5 * side * d[1], w.P + 0.5 * side * d[2]};
+}
+
 bool valid(const Eos& eos, const FaceState& s) { return is_valid_state(eos, s.P, s.V) && std::isfinite(s.u); }
 
 }  // namespace
@@ -111,25 +116,15 @@ ConservativeCounters conservative_step_1d(Particles<1>& p, const std::vector<Eos
       const std::array<double, 3> d = from_characteristics(c, K, Z);
       const double f = 0.5 * dt / p.m[i];
       const FaceState pred{w.V + f * d[1], w.u - f * d[2], w.P - f * K * d[1]};
-      const FaceState lo{pred.V - 0.5 * d[0], pred.u - 0.5 * d[1], pred.P - 0.5 * d[2]};
-      const FaceState hi{pred.V + 0.5 * d[0], pred.u + 0.5 * d[1], pred.P + 0.5 * d[2]};
       // A slope that would make a face state invalid is dropped (first order for this particle).
-      if (valid(eos_of(i), pred) && valid(eos_of(i), lo) && valid(eos_of(i), hi)) {
+      if (valid(eos_of(i), pred) && valid(eos_of(i), at_face(pred, d, -1.0)) && valid(eos_of(i), at_face(pred, d, 1.0))) {
         s.slope[i] = d;
         s.predicted[i] = pred;
       }
     }
   };
-  auto face_left_of = [&](std::size_t i) {  // state at the particle's low face
-    const auto& d = s.slope[i];
-    const FaceState& w = s.predicted[i];
-    return FaceState{w.V - 0.5 * d[0], w.u - 0.5 * d[1], w.P - 0.5 * d[2]};
-  };
-  auto face_right_of = [&](std::size_t i) {
-    const auto& d = s.slope[i];
-    const FaceState& w = s.predicted[i];
-    return FaceState{w.V + 0.5 * d[0], w.u + 0.5 * d[1], w.P + 0.5 * d[2]};
-  };
+  auto face_left_of = [&](std::size_t i) { return at_face(s.predicted[i], s.slope[i], -1.0); };
+  auto face_right_of = [&](std::size_t i) { return at_face(s.predicted[i], s.slope[i], 1.0); };
   // Face k lies between order[k-1] and order[k]; faces 0 and n are the box ends.
   auto boundary_face = [&](int side) -> FaceFlux {
     const std::size_t i = side == 0 ? s.order[0] : s.order[n - 1];
