@@ -356,6 +356,9 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   sys.rhs = [&sd](double t, std::span<const double> state, std::span<double> rate) { return sd.rhs(t, state, rate); };
   if (!spec.time.dt)
     sys.stable_dt = [&sd, &spec](double, std::span<const double> state) { return sd.stable_dt(state, spec.time.cfl); };
+  sys.check_state = [&sd](double, std::span<const double> state) {
+    return static_cast<int>(std::min<std::size_t>(sd.count_invalid(state), INT_MAX));
+  };
   sys.begin_step = [&](double t, std::span<const double> state) {
     sd.begin_step(state);
     progress.report(begun++, t, t - t_begun);
@@ -371,6 +374,10 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     const long steps = integrator.stats().steps;
     if (!r.ok()) {
       tot.failure = fmt::format("ARKODE stopped at t = {:.9g} after {} steps: {} ({})", r.t, steps, r.message, r.flag_name);
+      if (const auto& bad = sd.last_invalid())
+        tot.failure += fmt::format("; the last refused state had particle {} (id {}) at P = {:.6g}, V = {:.6g}, |u| = {:.6g}, x = ({})",
+                                   bad->index, bad->id, bad->P, bad->V, bad->speed,
+                                   fmt::join(bad->x.data(), bad->x.data() + D, ", "));
       out.write(p, r.t, steps, out.dir() / "last_good.h5");  // y holds the last accepted state
       break;
     }
@@ -388,6 +395,8 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   tot.rejected_steps = st.attempts - st.steps;
   tot.timings = {{"integrator_and_rhs", tot.loop_seconds}};
   JsonValue a = JsonValue::object();
+  for (const auto& [name, version] : library_versions())
+    if (name == "sundials") a["sundials_version"] = version;
   a["stepper"] = spec.time.stepper;
   a["table"] = spec.time.table;
   a["mode"] = spec.time.dt ? "fixed_dt" : spec.time.rtol ? "adaptive" : "cfl_fixed";

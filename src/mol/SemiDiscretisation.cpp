@@ -102,9 +102,9 @@ void SemiDiscretisation<D>::unpack(std::span<const double> y, Particles<D>& p) c
 }
 
 template <int D>
-std::size_t SemiDiscretisation<D>::check_and_load(std::span<const double> y) {
+std::size_t SemiDiscretisation<D>::count_invalid(std::span<const double> y) {
   const std::size_t n = particle_count();
-  check_size(y.size(), state_size(), "rhs");
+  check_size(y.size(), state_size(), "state");
   const double* x = y.data();
   const double* u = x + n * D;
   const double* V = u + n * D;
@@ -112,10 +112,29 @@ std::size_t SemiDiscretisation<D>::check_and_load(std::span<const double> y) {
   std::size_t bad = 0;
   for (std::size_t i = 0; i < n; ++i) {
     bool ok = is_valid_state(materials_[material_[i]], P[i], V[i]);
-    for (int k = 0; k < D; ++k) ok = ok && std::isfinite(x[i * D + k]) && std::isfinite(u[i * D + k]);
-    if (!ok) ++bad;
+    double speed2 = 0.0;
+    for (int k = 0; k < D; ++k) {
+      ok = ok && std::isfinite(x[i * D + k]) && std::isfinite(u[i * D + k]);
+      speed2 += u[i * D + k] * u[i * D + k];
+    }
+    if (ok) continue;
+    if (bad++ == 0) {
+      InvalidParticle first{i, id_[i], P[i], V[i], std::sqrt(speed2), {}};
+      for (int k = 0; k < D; ++k) first.x[k] = x[i * D + k];
+      last_invalid_ = first;
+    }
   }
-  if (bad > 0) return bad;
+  return bad;
+}
+
+template <int D>
+std::size_t SemiDiscretisation<D>::check_and_load(std::span<const double> y) {
+  if (const std::size_t bad = count_invalid(y); bad > 0) return bad;
+  const std::size_t n = particle_count();
+  const double* x = y.data();
+  const double* u = x + n * D;
+  const double* V = u + n * D;
+  const double* P = V + n;
   for (std::size_t i = 0; i < n; ++i) {
     for (int k = 0; k < D; ++k) {
       work_.x[i][k] = x[i * D + k];

@@ -40,6 +40,7 @@
 // Limiter (limited = true): mol/Limiter.hpp, per characteristic and axis.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <span>
 #include <vector>
 
@@ -78,6 +79,14 @@ struct MolCounters {
   std::int64_t invalid_particles = 0;  // invalid particles summed over those calls
 };
 
+// The first invalid particle of the last state rhs or count_invalid refused, for diagnostics.
+struct InvalidParticle {
+  std::size_t index = 0;
+  std::int64_t id = 0;
+  double P = 0.0, V = 0.0, speed = 0.0;
+  std::array<double, 3> x{};
+};
+
 template <int D>
 class SemiDiscretisation {
  public:
@@ -102,6 +111,12 @@ class SemiDiscretisation {
   // values, V <= 0, P <= the EOS floor), in which case ydot is zeroed; -1 when an internal
   // error prevented the evaluation (an exception caught here). Never throws.
   int rhs(double t, std::span<const double> y, std::span<double> ydot);
+
+  // The number of invalid particles in y (as rhs counts them); throws for a state of the wrong
+  // size. An accepted step's state is checked with it, since no rhs sees it before the next step.
+  std::size_t count_invalid(std::span<const double> y);
+  // Set once a state was refused (by rhs or count_invalid): its first invalid particle.
+  const std::optional<InvalidParticle>& last_invalid() const { return last_invalid_; }
 
   // cfl * l_min / max over particles of max(c, |u_k|), l_min the smallest neighbour distance at
   // y (images included), as NativeStepper::stable_dt. 0 for an invalid state; throws
@@ -134,6 +149,7 @@ class SemiDiscretisation {
   std::vector<Eos> materials_;
   MolOptions options_;
   MolCounters counters_;
+  std::optional<InvalidParticle> last_invalid_;
   std::vector<double> m_;
   std::vector<std::int64_t> id_;
   std::vector<std::int32_t> material_;

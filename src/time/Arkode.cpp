@@ -195,7 +195,8 @@ struct ArkodeIntegrator::Impl {
   const StepperCalls* calls = nullptr;
   StepMode mode = StepMode::adaptive;
   SUNContext ctx = nullptr;
-  std::vector<double> state;
+  std::vector<double> state;     // wrapped by y (assignments keep its buffer: same size)
+  std::vector<double> accepted_y;  // the state at t, the last accepted (and admissible) time
   N_Vector y = nullptr;
   void* mem = nullptr;
   double t = 0.0;
@@ -346,22 +347,41 @@ struct ArkodeIntegrator::Impl {
       }
       rhs_recoverable = false;
       double tret = t;
-      const int flag = calls->evolve(mem, tout, y, &tret, ARK_ONE_STEP);
+      int flag = calls->evolve(mem, tout, y, &tret, ARK_ONE_STEP);
+      double dt = 0.0;
+      double failed_dt = 0.0;
+      if (flag >= 0) {
+        calls->get_last_step(mem, &dt);
+        if (system.check_state) {
+          const int status = guarded("check_state", tret, [&] { return system.check_state(tret, state); });
+          if (status < 0) return call_failure(ARK_POSTPROCESS_STEP_FAIL, "check_state");
+          if (status > 0) {
+            flag = ARK_UNREC_RHSFUNC_ERR;
+            rhs_recoverable = true;
+            rhs_failure_t = tret;
+            failed_dt = dt;
+            callback_error = fmt::format("the step to t = {:.17g} gave an inadmissible state ({})", tret, status);
+          }
+        }
+      } else {
+        calls->get_current_step(mem, &failed_dt);
+      }
       if (flag < 0) {
-        if (!(flag == ARK_UNREC_RHSFUNC_ERR && rhs_recoverable)) return call_failure(flag, "Evolve");
+        // 6.4 reports a positive f return as ARK_UNREC_RHSFUNC_ERR, 7.x at a step's first stage as ARK_RHSFUNC_FAIL.
+        const bool recoverable = rhs_recoverable && (flag == ARK_UNREC_RHSFUNC_ERR || flag == ARK_RHSFUNC_FAIL);
+        if (!recoverable) return call_failure(flag, "Evolve");
         if (++recoveries > max_recoveries)
           return failure(flag, fmt::format("{}; still failing after {} step reductions by {}", callback_error,
                                            max_recoveries, recovery_cut));
         failure_horizon = rhs_failure_t;
-        if (auto fail = retry_smaller(tout, restore_fixed)) return *fail;
+        if (auto fail = retry_smaller(tout, failed_dt, restore_fixed)) return *fail;
         retrying = true;
         callback_error.clear();
         continue;
       }
+      accepted_y = state;
       long attempts = 0;
-      double dt = 0.0;
       calls->get_num_step_attempts(mem, &attempts);
-      calls->get_last_step(mem, &dt);
       if (options.record_history) stats.history.push_back({t, dt, static_cast<int>(attempts - attempts_before - 1)});
       attempts_before = attempts;
       ++accepted;
@@ -382,13 +402,11 @@ struct ArkodeIntegrator::Impl {
     }
   }
 
-  // After a recoverable f failure ARKODE still holds the last accepted state (y, t): restart
-  // there with a smaller first step.
-  std::optional<EvolveResult> retry_smaller(double tout, bool& restore_fixed) {
+  // Restarts from the last accepted state (t, accepted) with a step of failed_dt * recovery_cut.
+  std::optional<EvolveResult> retry_smaller(double tout, double failed_dt, bool& restore_fixed) {
     ++stats.rhs_recoveries;
-    double failed_dt = 0.0;
-    calls->get_current_step(mem, &failed_dt);
     const double dt = failed_dt * recovery_cut;
+    state = accepted_y;
     if (const int flag = calls->reset(mem, t, y); flag < 0) return call_failure(flag, "Reset");
     if (const int flag = calls->set_stop_time(mem, tout); flag < 0) return call_failure(flag, "SetStopTime");
     if (mode == StepMode::adaptive) {
@@ -443,6 +461,7 @@ ArkodeIntegrator::ArkodeIntegrator(OdeSystem system, std::span<const double> y0,
   s.mode = options.fixed_dt ? StepMode::fixed : options.cfl_fixed ? StepMode::cfl : StepMode::adaptive;
   s.t = t0;
   s.state.assign(y0.begin(), y0.end());
+  s.accepted_y = s.state;
 
   if (sundials_compat::create_context(&s.ctx) != 0) throw std::runtime_error("ARKODE setup: SUNContext_Create failed");
   s.y = N_VMake_Serial(static_cast<sunindextype>(s.system.size), s.state.data(), s.ctx);
@@ -480,6 +499,7 @@ EvolveResult ArkodeIntegrator::evolve_to(double tout, std::span<double> y) {
   if (y.size() != s.system.size)
     return s.failure(ARK_ILL_INPUT, fmt::format("y has {} values, the system {}", y.size(), s.system.size));
   EvolveResult result = s.evolve_to(tout);
+  if (!result.ok()) s.state = s.accepted_y;  // SUNDIALS 7 may leave a refused stage or step in y
   s.refresh_stats();
   std::copy(s.state.begin(), s.state.end(), y.begin());
   return result;

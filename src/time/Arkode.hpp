@@ -30,6 +30,10 @@ struct OdeSystem {
   // Optional: called once at the start of every step with the step's initial state, before any
   // right-hand side or stable_dt evaluation of that step (e.g. to rebuild neighbour lists).
   std::function<void(double t, std::span<const double> y)> begin_step;
+  // Optional: 0 when the state an accepted step produced is admissible, > 0 when it is not (the
+  // step is then retried smaller, as for a recoverable rhs failure), < 0 an error. No rhs sees
+  // that state before the next step, and SUNDIALS 7 accepts the step without evaluating it.
+  std::function<int(double t, std::span<const double> y)> check_state;
 };
 
 // Step-size modes: fixed_dt set -> fixed steps; cfl_fixed -> every step is stable_dt(t, y) of its
@@ -64,6 +68,7 @@ struct ArkodeStats {
   long stability_limited_steps = 0;  // steps whose size was set by stable_dt
   long accuracy_limited_steps = 0;   // adaptive steps whose size was set by the error controller
   long rhs_recoveries = 0;           // steps retried smaller after a recoverable f failure
+                                     // or an inadmissible accepted state (check_state)
   std::vector<DtRecord> history;     // every accepted step, if ArkodeOptions::record_history
 };
 
@@ -71,7 +76,8 @@ struct EvolveResult {
   int flag = 0;           // ARKODE return flag: >= 0 success
   std::string flag_name;  // e.g. "ARK_SUCCESS", "ARK_UNREC_RHSFUNC_ERR"
   std::string message;    // empty on success, otherwise what went wrong and where
-  double t = 0.0;         // time reached; on failure the last accepted time, y holding its state
+  double t = 0.0;         // time reached; on failure the last accepted (and admissible) time,
+                          // y holding its state
   bool ok() const { return flag >= 0; }
 };
 

@@ -330,6 +330,39 @@ TEST_CASE("a fixed step that f always refuses stops the integration", "[arkode]"
   CHECK(y[0] == Approx(std::exp(-r.t)).epsilon(2e-2));
 }
 
+TEST_CASE("an inadmissible accepted state is refused like a failed stage", "[arkode]") {
+  // y' = -1 from y = 1 with y < 0 inadmissible: every stage rate is valid, so only check_state
+  // sees a step that overshoots y = 0. Steps of 1.2 are retried at 0.3, 0.075, ... and the
+  // integration creeps towards t = 1 until it stops after 10 retries; no accepted state is < 0.
+  for (const std::string stepper : {"erk", "ark_explicit"}) {
+    OdeSystem s;
+    s.size = 1;
+    s.rhs = [](double, std::span<const double>, std::span<double> ydot) {
+      ydot[0] = -1.0;
+      return 0;
+    };
+    long refused = 0;
+    s.check_state = [&refused](double, std::span<const double> y) { return y[0] < 0.0 ? static_cast<int>(++refused, 1) : 0; };
+    ArkodeOptions o;
+    o.stepper = stepper;
+    o.fixed_dt = 1.2;
+    const std::vector<double> y0{1.0};
+    ArkodeIntegrator integrator(std::move(s), y0, 0.0, o);
+    std::vector<double> y(1);
+    const auto r = integrator.evolve_to(3.0, y);
+    INFO(stepper << ": " << r.message);
+    CHECK_FALSE(r.ok());
+    CHECK(r.message.find("inadmissible state") != std::string::npos);
+    CHECK(y[0] >= 0.0);
+    CHECK(r.t < 1.0);
+    CHECK(y[0] == Approx(1.0 - r.t).margin(1e-12));
+    CHECK(refused == integrator.stats().rhs_recoveries + 1);  // the last refusal stops it
+    CHECK(refused > 10);
+    double t = 0.0;
+    for (const auto& step : integrator.stats().history) CHECK((t += step.dt) <= 1.0 + 1e-12);
+  }
+}
+
 TEST_CASE("failures stop the integration with a diagnostic and the last good state", "[arkode]") {
   for (const std::string stepper : {"erk", "ark_explicit"}) {
     ArkodeOptions o;

@@ -82,13 +82,13 @@ Snapshot read_snapshot(const fs::path& file) {
 
 // The checks every unstable run must pass; `snapshots_before` snapshot files must be there,
 // readable, finite and at times up to the failure.
-void check_failed_cleanly(const Cli& r, const fs::path& out, int snapshots_before, bool names_particle) {
+void check_failed_cleanly(const Cli& r, const fs::path& out, int snapshots_before) {
   INFO(r.log);
   CHECK(r.exit_code == 1);
   CHECK(r.log.find("lpm: error:") != std::string::npos);
   CHECK(r.log.find("step") != std::string::npos);
   CHECK(r.log.find("t = ") != std::string::npos);
-  if (names_particle) CHECK(r.log.find("particle") != std::string::npos);
+  CHECK(r.log.find("particle") != std::string::npos);
   CHECK(r.summary.find("\"status\": \"failed\"") != std::string::npos);
   CHECK(r.summary.find("\"failure\"") != std::string::npos);
   const Snapshot last = read_snapshot(out / "last_good.h5");
@@ -123,7 +123,7 @@ std::vector<std::string> with(std::vector<std::string> base, const std::vector<s
 TEST_CASE("lpm run with an absurd fixed time.dt fails cleanly (native upwind)", "[stability][detection]") {
   lpm::test::TempDir tmp;
   const Cli r = run_lpm("gaussian_pulse_1d.toml", with(kPulse, {"scheme.method=upwind", "time.dt=5e-3"}), tmp.path());
-  check_failed_cleanly(r, tmp.path() / "out", 1, true);
+  check_failed_cleanly(r, tmp.path() / "out", 1);
 }
 
 // Beam-Warming at CFL 1, just past its limit (0.98 measured): the oscillations at the shocks
@@ -132,15 +132,15 @@ TEST_CASE("lpm run past the stable CFL fails cleanly and keeps the earlier snaps
           "[stability][detection]") {
   lpm::test::TempDir tmp;
   const Cli r = run_lpm("gaussian_pulse_1d.toml", with(kPulse, {"scheme.method=beam_warming", "time.cfl=1.0"}), tmp.path());
-  check_failed_cleanly(r, tmp.path() / "out", 4, true);
+  check_failed_cleanly(r, tmp.path() / "out", 4);
 }
 
-// ARKODE with an absurd fixed step: a stage state goes invalid, the step is retried at a quarter
-// size until ARKODE gives up. The ARKODE diagnostic names time and step count, not a particle
-// (the particle is known only inside the right-hand side).
+// ARKODE with an absurd fixed step: a stage state (SUNDIALS 6.4) or an accepted state (7.x, checked
+// by check_state) goes invalid, the step is retried at a quarter size until ARKODE gives up; the
+// diagnostic names the first invalid particle of the last refused state.
 TEST_CASE("lpm run with an absurd fixed time.dt fails cleanly (ARKODE SSP-RK3)", "[stability][detection][arkode]") {
   lpm::test::TempDir tmp;
   const Cli r = run_lpm("gaussian_pulse_1d.toml",
                         with(kPulse, {"scheme.method=upwind", "time.integrator=arkode", "time.dt=5e-3"}), tmp.path());
-  check_failed_cleanly(r, tmp.path() / "out", 1, false);
+  check_failed_cleanly(r, tmp.path() / "out", 1);
 }

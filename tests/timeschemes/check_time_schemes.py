@@ -11,6 +11,7 @@ with --reference auto and --reference per-run. Exits 0 when every check holds, 1
 """
 
 import csv
+import json
 import math
 import pathlib
 import struct
@@ -106,8 +107,11 @@ def study(shared_dir, per_run_dir):
         check(not p["reference"].endswith("(shared)"), "per-run reference expected")
     by_name = {r["config"]: r for r in shared}
     ssp = by_name["erk_o2_SSP_RK3"]
-    # SSP_RK3 has three stages and no FSAL, and ARKODE evaluates the RHS once more at the start.
-    check(int(ssp["rhs_evaluations"]) == 3 * int(ssp["steps"]) + 1, f"SSP_RK3 rhs {ssp['rhs_evaluations']}")
+    # SSP_RK3 has three stages and no FSAL; ARKODE 6.x evaluates the RHS once more at the start.
+    sundials = json.loads((shared_dir / "runs" / "erk_o2_SSP_RK3" / "summary.json").read_text())["arkode"]["sundials_version"]
+    start = 1 if int(sundials.split(".")[0]) < 7 else 0
+    check(int(ssp["rhs_evaluations"]) == 3 * int(ssp["steps"]) + start,
+          f"SSP_RK3 rhs {ssp['rhs_evaluations']} (SUNDIALS {sundials})")
     check((ssp["table"], ssp["mode"], ssp["spatial_order"]) == ("SSP_RK3", "cfl_fixed", "2"), "SSP_RK3 columns")
     dp = by_name["erk_o3_DP_rtol1e-5"]
     check(dp["mode"] == "adaptive" and dp["table"] == "DORMAND_PRINCE_7_4_5", "DP columns")
