@@ -17,6 +17,7 @@
 #include "mol/SemiDiscretisation.hpp"
 #include "time/Arkode.hpp"
 #include "time/NativeStepper.hpp"
+#include "geometry/Threads.hpp"
 
 namespace lpm {
 namespace {
@@ -336,6 +337,9 @@ ArkodeOptions arkode_options(const ProblemSpec& spec) {
   o.growth = spec.time.growth;
   o.initial_dt = spec.time.initial_dt;
   o.max_steps = spec.time.max_steps;
+  const bool adaptive = !o.fixed_dt && !o.cfl_fixed;
+  if (arkode_openmp_vector() && (spec.time.nvector == "openmp" || (spec.time.nvector == "auto" && !adaptive)))
+    o.vector_threads = max_threads();
   return o;
 }
 
@@ -366,7 +370,8 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   };
   const auto t_loop = Clock::now();
   const double output_before = out.seconds();
-  ArkodeIntegrator integrator(std::move(sys), y, 0.0, arkode_options(spec));
+  const ArkodeOptions options = arkode_options(spec);
+  ArkodeIntegrator integrator(std::move(sys), y, 0.0, options);
   for (const double t_target : spec.output.times) {
     const EvolveResult r = integrator.evolve_to(t_target, y);
     sd.unpack(y, p);
@@ -397,6 +402,7 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   JsonValue a = JsonValue::object();
   for (const auto& [name, version] : library_versions())
     if (name == "sundials") a["sundials_version"] = version;
+  a["nvector"] = options.vector_threads > 1 ? fmt::format("openmp ({} threads)", options.vector_threads) : "serial";
   a["stepper"] = spec.time.stepper;
   a["table"] = spec.time.table;
   a["mode"] = spec.time.dt ? "fixed_dt" : spec.time.rtol ? "adaptive" : "cfl_fixed";

@@ -3,6 +3,9 @@
 #include <arkode/arkode_butcher_erk.h>
 #include <fmt/format.h>
 #include <nvector/nvector_serial.h>
+#ifdef LPM_NVECTOR_OPENMP
+#include <nvector/nvector_openmp.h>
+#endif
 
 #include <algorithm>
 #include <cmath>
@@ -445,6 +448,8 @@ void validate(const OdeSystem& system, std::span<const double> y0, double t0, co
   if (o.growth && !(std::isfinite(*o.growth) && *o.growth > 1.0)) fail("growth must be > 1");
   if (o.initial_dt && !positive_finite(*o.initial_dt)) fail("initial_dt must be > 0");
   if (o.max_steps <= 0) fail("max_steps must be > 0");
+  if (o.vector_threads < 1) fail("vector_threads must be >= 1");
+  if (o.vector_threads > 1 && !arkode_openmp_vector()) fail("vector_threads > 1: built without the OpenMP N_Vector");
 }
 
 }  // namespace
@@ -464,8 +469,14 @@ ArkodeIntegrator::ArkodeIntegrator(OdeSystem system, std::span<const double> y0,
   s.accepted_y = s.state;
 
   if (sundials_compat::create_context(&s.ctx) != 0) throw std::runtime_error("ARKODE setup: SUNContext_Create failed");
-  s.y = N_VMake_Serial(static_cast<sunindextype>(s.system.size), s.state.data(), s.ctx);
-  if (!s.y) throw std::runtime_error("ARKODE setup: N_VMake_Serial failed");
+  const auto n = static_cast<sunindextype>(s.system.size);
+#ifdef LPM_NVECTOR_OPENMP
+  s.y = options.vector_threads > 1 ? N_VMake_OpenMP(n, s.state.data(), options.vector_threads, s.ctx)
+                                   : N_VMake_Serial(n, s.state.data(), s.ctx);
+#else
+  s.y = N_VMake_Serial(n, s.state.data(), s.ctx);
+#endif
+  if (!s.y) throw std::runtime_error("ARKODE setup: N_VMake_Serial/N_VMake_OpenMP failed");
   s.mem = s.calls->explicit_rk ? ERKStepCreate(Impl::rhs, t0, s.y, s.ctx)
                                : ARKStepCreate(Impl::rhs, nullptr, t0, s.y, s.ctx);
   if (!s.mem) throw std::runtime_error("ARKODE setup: creating the stepper failed");
@@ -546,6 +557,14 @@ const std::vector<std::string>& arkode_stepper_names() {
 const std::vector<std::string>& arkode_controller_names() {
   static const std::vector<std::string> names{"pid", "pi", "i", "explicit_gustafsson"};
   return names;
+}
+
+bool arkode_openmp_vector() {
+#ifdef LPM_NVECTOR_OPENMP
+  return true;
+#else
+  return false;
+#endif
 }
 
 }  // namespace lpm

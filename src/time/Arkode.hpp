@@ -52,6 +52,10 @@ struct ArkodeOptions {
   std::optional<double> initial_dt;
   long max_steps = 10000000;       // over the integrator's lifetime
   bool record_history = true;      // ArkodeStats::history, 24 bytes per step
+  // > 1: SUNDIALS' OpenMP N_Vector with this many threads (arkode_openmp_vector() tells whether
+  // it was built in). Its reductions (error norms) sum per thread, so adaptive step sizes then
+  // depend on the thread count in the last bits; fixed steps stay bit-identical to serial.
+  int vector_threads = 1;
 };
 
 struct DtRecord {
@@ -118,5 +122,6 @@ const std::vector<std::string>& arkode_table_names();
 const ArkodeTableInfo* find_arkode_table(std::string_view name);
 const std::vector<std::string>& arkode_stepper_names();
 const std::vector<std::string>& arkode_controller_names();
+bool arkode_openmp_vector();  // built with the OpenMP N_Vector
 
 }  // namespace lpm

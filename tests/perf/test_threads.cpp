@@ -12,6 +12,7 @@
 #endif
 
 #include "mol/SemiDiscretisation.hpp"
+#include "time/Arkode.hpp"
 #include "time/NativeStepper.hpp"
 
 using namespace lpm;
@@ -45,15 +46,21 @@ struct Run {
   std::vector<double> ydot;
 };
 
+struct Tube {
+  Box<2> box;
+  BoundaryKinds<2> kinds;
+  Tube() {
+    box.lo = Vec<2>{-0.5, 0.0};
+    box.hi = Vec<2>{0.5, 0.1};
+    box.periodic = {false, true};
+    kinds[0] = {BoundaryKind::Wall, BoundaryKind::Wall};
+    kinds[1] = {BoundaryKind::Periodic, BoundaryKind::Periodic};
+  }
+};
+
 Run run(int threads) {
   set_threads(threads);
-  Box<2> box;
-  box.lo = Vec<2>{-0.5, 0.0};
-  box.hi = Vec<2>{0.5, 0.1};
-  box.periodic = {false, true};
-  BoundaryKinds<2> kinds;
-  kinds[0] = {BoundaryKind::Wall, BoundaryKind::Wall};
-  kinds[1] = {BoundaryKind::Periodic, BoundaryKind::Periodic};
+  const auto [box, kinds] = Tube();
   NativeOptions o;
   o.method = SchemeMethod::BeamWarmingLimited;
   NativeStepper<2> stepper(box, kinds, {Polytropic{1.4}}, o);
@@ -96,4 +103,53 @@ TEST_CASE("2 threads reproduce the serial native steps and MOL rhs bit for bit",
   double u_max = 0.0;
   for (const auto& u : one.p.u) u_max = std::max(u_max, u.norm());
   CHECK(u_max > 0.1);
+}
+
+namespace {
+
+// The MOL state after ARKODE SSP-RK3 to t = 0.05 with `threads` threads, the N_Vector OpenMP when
+// vector_threads > 1; CFL-fixed steps.
+std::vector<double> arkode_run(int threads, int vector_threads, long& steps) {
+  set_threads(threads);
+  const auto [box, kinds] = Tube();
+  const Particles<2> p = jump(100, 10, box);
+  MolOptions mo;
+  mo.spatial_order = 2;
+  mo.limited = true;
+  SemiDiscretisation<2> sd(box, kinds, {Polytropic{1.4}}, p, mo);
+  std::vector<double> y(sd.state_size());
+  sd.pack(p, y);
+  OdeSystem sys;
+  sys.size = y.size();
+  sys.rhs = [&sd](double t, std::span<const double> s, std::span<double> r) { return sd.rhs(t, s, r); };
+  sys.stable_dt = [&sd](double, std::span<const double> s) { return sd.stable_dt(s, 0.5); };
+  sys.begin_step = [&sd](double, std::span<const double> s) { sd.begin_step(s); };
+  ArkodeOptions o;
+  o.cfl_fixed = true;
+  o.vector_threads = vector_threads;
+  ArkodeIntegrator integrator(std::move(sys), y, 0.0, o);
+  const EvolveResult r = integrator.evolve_to(0.05, y);
+  REQUIRE(r.ok());
+  steps = integrator.stats().steps;
+  set_threads(1);
+  return y;
+}
+
+}  // namespace
+
+TEST_CASE("ARKODE with the OpenMP N_Vector and 2 threads reproduces serial CFL-fixed steps bit for bit", "[threads][arkode]") {
+  if (!arkode_openmp_vector()) {
+    WARN("built without the OpenMP N_Vector: nothing to compare");
+    return;
+  }
+  long steps_serial = 0, steps_omp = 0;
+  // Fixed steps use only elementwise vector operations (linear sums), threaded or not. Adaptive
+  // steps are not compared: the OpenMP error norm sums per thread, and on this jump the last-bit
+  // differences change the step sequence (measured: 281 against 291 steps, states 3.6e-5 apart at
+  // rtol 1e-5), which is why time.nvector = auto keeps adaptive runs on the serial vector.
+  const auto serial = arkode_run(1, 1, steps_serial);
+  const auto omp = arkode_run(2, 2, steps_omp);
+  CHECK(steps_serial == steps_omp);
+  CHECK(steps_serial > 10);
+  CHECK(serial == omp);
 }

@@ -412,6 +412,13 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   if (p.time.safety) tim.require(*p.time.safety > 0 && *p.time.safety <= 1, "safety", "must be in (0, 1]");
   p.time.growth = tim.optional_number("growth", "arkode: largest step growth factor (ARKODE default if absent).");
   if (p.time.growth) tim.require(*p.time.growth > 1, "growth", "must be > 1");
+  static const std::vector<std::string> nvectors{"auto", "serial", "openmp"};
+  p.time.nvector = tim.choice("nvector", nvectors, "auto",
+                              "arkode: N_Vector of the state. auto: OpenMP when threads are on and the steps are fixed "
+                              "(bit-identical to serial), serial for adaptive steps (whose error norms an OpenMP sum "
+                              "would make depend on the thread count); openmp: always when threads are on.");
+  tim.require(p.time.nvector != "openmp" || arkode_openmp_vector(), "nvector",
+              "this build has no OpenMP N_Vector (LPM_OPENMP off or SUNDIALS without nvecopenmp)");
   p.time.initial_dt = tim.optional_number("initial_dt", "arkode: first adaptive step (capped by the CFL bound).");
   if (p.time.initial_dt) tim.require(*p.time.initial_dt > 0, "initial_dt", "must be > 0");
   if (p.time.integrator == "arkode" && p.time.rtol) {

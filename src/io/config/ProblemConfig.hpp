@@ -88,7 +88,7 @@ struct TimeSpec {
   long max_steps = 0;
   bool alternate_sweeps = true;
   // arkode (method of lines): see the keys' doc strings in ProblemConfig.cpp
-  std::string stepper, table, controller;
+  std::string stepper, table, controller, nvector;
   std::optional<double> rtol, safety, growth, initial_dt;
   double atol = 1e-9;
 };
