@@ -81,6 +81,14 @@ std::string format_eta(double s) {
   return fmt::format("{:.1f}h", s / 3600);
 }
 
+// One entry of summary.json's "components": whether the run used it, what it was, wall seconds.
+struct Component {
+  std::string name;
+  bool active = false;
+  std::string what;
+  double seconds = 0.0;
+};
+
 // What a time loop reports to the summary.
 struct LoopTotals {
   double t = 0.0;
@@ -90,7 +98,33 @@ struct LoopTotals {
   double loop_seconds = 0.0;                            // time in the step loop, for particle updates/s
   std::vector<std::pair<std::string, double>> timings;  // seconds per component of the loop
   JsonValue extra = JsonValue::object();                // integrator-specific statistics for summary.json
+  std::vector<Component> components;                   // summary.json "components", in order
 };
+
+// The boundary images a scene needs: mirrors for walls, ghosts for free surfaces ("" if none).
+template <int D>
+std::string image_kinds(const BoundaryKinds<D>& kinds) {
+  bool walls = false, surfaces = false;
+  for (const auto& sides : kinds)
+    for (const BoundaryKind k : sides) {
+      walls = walls || k == BoundaryKind::Wall;
+      surfaces = surfaces || k == BoundaryKind::FreeSurface;
+    }
+  if (walls && surfaces) return "wall mirrors and free-surface ghosts";
+  return walls ? "wall mirrors" : surfaces ? "free-surface ghosts" : "";
+}
+
+// images, neighbours, operators and the update from a stepper's ComponentSeconds.
+template <int D>
+void add_components(LoopTotals& tot, const BoundaryKinds<D>& kinds, const ComponentSeconds& s,
+                    std::optional<SearchMethod> search, const std::string& operators, const std::string& update) {
+  const std::string images = image_kinds<D>(kinds);
+  const bool imaged = !images.empty() && !operators.empty();  // the flux form treats its ends itself
+  tot.components.push_back({"images", imaged, imaged ? images : "none", s.images});
+  tot.components.push_back({"neighbors", true, search ? search_method_name(*search) : "sorted positions", s.neighbors});
+  tot.components.push_back({"operators", !operators.empty(), operators.empty() ? "none" : operators, s.operators});
+  tot.components.push_back({"update", true, update, s.update});
+}
 
 // Snapshots, the XDMF series and the run metadata of one output directory.
 template <int D>
@@ -307,6 +341,14 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   tot.kept_old_state = c.kept_old_state;
   tot.loop_seconds = t_prepare + t_step;
   tot.timings = {{"neighbors_and_operators", t_prepare}, {"sweeps", t_step}};
+  const bool conservative = spec.scheme.form == "conservative";
+  const std::string operators = conservative ? ""
+                                : stepper.builds_second_order_operators() ? "one-sided WLS, orders 1 and 2"
+                                                                          : "one-sided WLS, order 1";
+  const std::string update = conservative ? "flux form with a Lagrangian Riemann solver"
+                                          : fmt::format("{} Strang-split sweeps per step", 2 * D - 1);
+  add_components<D>(tot, scene.boundary, stepper.seconds(), stepper.search_used(), operators, update);
+  if (spec.geometry_alpha != 0) tot.components.push_back({"radial_source", true, "exact isentropic step (timed in update)", 0.0});
   JsonValue orders = JsonValue::array();
   for (auto q : c.order_used) orders.push_back(static_cast<std::int64_t>(q));
   tot.extra["wls_order_used_last_step"] = orders;
@@ -324,7 +366,7 @@ MolOptions mol_options(const ProblemSpec& spec) {
   return o;
 }
 
-ArkodeOptions arkode_options(const ProblemSpec& spec) {
+ArkodeOptions arkode_options(const ProblemSpec& spec, std::size_t state_size) {
   ArkodeOptions o;
   o.stepper = spec.time.stepper;
   o.table = spec.time.table;
@@ -338,7 +380,11 @@ ArkodeOptions arkode_options(const ProblemSpec& spec) {
   o.initial_dt = spec.time.initial_dt;
   o.max_steps = spec.time.max_steps;
   const bool adaptive = !o.fixed_dt && !o.cfl_fixed;
-  if (arkode_openmp_vector() && (spec.time.nvector == "openmp" || (spec.time.nvector == "auto" && !adaptive)))
+  // Every vector operation is a parallel region: with fewer values than this its fork and join
+  // cost more than the loop (the 300-particle pulse on 2 threads: 17 s in ARKODE, 0.1 s serial).
+  constexpr std::size_t min_parallel_values = 100000;
+  const bool large = state_size >= min_parallel_values;
+  if (arkode_openmp_vector() && (spec.time.nvector == "openmp" || (spec.time.nvector == "auto" && !adaptive && large)))
     o.vector_threads = max_threads();
   return o;
 }
@@ -370,7 +416,7 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   };
   const auto t_loop = Clock::now();
   const double output_before = out.seconds();
-  const ArkodeOptions options = arkode_options(spec);
+  const ArkodeOptions options = arkode_options(spec, y.size());
   ArkodeIntegrator integrator(std::move(sys), y, 0.0, options);
   for (const double t_target : spec.output.times) {
     const EvolveResult r = integrator.evolve_to(t_target, y);
@@ -399,6 +445,15 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   tot.rhs_evaluations = st.rhs_evaluations;
   tot.rejected_steps = st.attempts - st.steps;
   tot.timings = {{"integrator_and_rhs", tot.loop_seconds}};
+  const ComponentSeconds& cs = sd.seconds();
+  add_components<D>(tot, scene.boundary, cs, sd.search_used(),
+                    fmt::format("WLS order {}{}{}", spec.scheme.order, spec.scheme.order >= 3 ? ", upwind-biased" : ", one-sided",
+                                spec.scheme.limited ? ", with the limiter's order 1 (and curvature) fits" : ""),
+                    "right-hand side loop");
+  tot.components.push_back({"integrator", true,
+                            fmt::format("{} {}, N_Vector {}", spec.time.stepper, spec.time.table,
+                                        options.vector_threads > 1 ? "openmp" : "serial"),
+                            std::max(0.0, tot.loop_seconds - (cs.images + cs.neighbors + cs.operators + cs.update))});
   JsonValue a = JsonValue::object();
   for (const auto& [name, version] : library_versions())
     if (name == "sundials") a["sundials_version"] = version;
@@ -473,6 +528,22 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   timings["output"] = out.seconds();
   timings["reference_and_errors"] = t_reference;
   summary["timings"] = timings;
+  std::vector<Component> parts = tot.components;
+  parts.push_back({"output", true, fmt::format("fields: {}", fmt::join(spec.output.fields, ", ")), out.seconds()});
+  JsonValue components = JsonValue::object();
+  std::string active_line, inactive_line;
+  for (const Component& c : parts) {
+    JsonValue entry = JsonValue::object();
+    entry["active"] = c.active;
+    entry["what"] = c.what;
+    entry["seconds"] = c.seconds;
+    components[c.name] = entry;
+    if (c.active)
+      active_line += fmt::format("{}{} {:.3g} s ({})", active_line.empty() ? "" : ", ", c.name, c.seconds, c.what);
+    else
+      inactive_line += fmt::format("{}{}", inactive_line.empty() ? "; not needed: " : ", ", c.name);
+  }
+  summary["components"] = components;
   summary["errors"] = errors;
   summary["reference"] = reference_name.empty() ? JsonValue() : JsonValue(reference_name);
   write_json_file(dir / "summary.json", summary);
@@ -486,10 +557,12 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   std::fprintf(stderr,
                "%s: %s at t = %.9g after %ld steps (%lld rhs evaluations, %lld rejected), %zu particles\n"
                "  wall %.3g s (%soutput %.3g, reference %.3g), %.3g particle-updates/s\n"
+               "  components: %s%s\n"
                "  invalid states: %lld lowered to first order, %lld kept old state\n  %s\n  summary: %s\n",
                spec.name.c_str(), tot.failure.empty() ? "finished" : "FAILED", t, tot.steps,
                static_cast<long long>(tot.rhs_evaluations), static_cast<long long>(tot.rejected_steps), n, wall,
-               timing_line.c_str(), out.seconds(), t_reference, updates_per_second,
+               timing_line.c_str(), out.seconds(), t_reference, updates_per_second, active_line.c_str(),
+               inactive_line.c_str(),
                static_cast<long long>(tot.lowered_to_first_order), static_cast<long long>(tot.kept_old_state),
                errors_line.c_str(), (dir / "summary.json").c_str());
   if (!tot.failure.empty()) {

@@ -186,11 +186,12 @@ bool SemiDiscretisation<D>::skin_exceeded(double fraction) const {
 
 template <int D>
 void SemiDiscretisation<D>::build_list() {
+  const ScopedSeconds timed(seconds_.neighbors);
   radius_ = desired_radius();
   // The stencils need r; a short periodic axis takes its room out of the skin.
   skin_length_ = std::min(options_.skin * radius_, periodic_limit() - radius_);
   const std::span<const Vec<D>> x(work_.x);
-  search_.find(x, x, box_, radius_ + skin_length_, options_.search, true, verlet_);
+  search_used_ = search_.find(x, x, box_, radius_ + skin_length_, options_.search, true, verlet_);
   built_at_ = work_.x;
   ++counters_.list_builds;
 }
@@ -211,6 +212,7 @@ void SemiDiscretisation<D>::update_geometry() {
   const std::span<const Vec<D>> x(work_.x);
   bool images = false;
   if (has_images_) {
+    const ScopedSeconds timed(seconds_.images);
     build_images<D>(work_, box_, boundary_, radius_, images_);
     source_positions<D>(x, images_, sources_);
     images = images_.size() > 0;
@@ -219,6 +221,7 @@ void SemiDiscretisation<D>::update_geometry() {
   } else {
     sources_.assign(work_.x.begin(), work_.x.end());
   }
+  const ScopedSeconds timed(seconds_.neighbors);
   // The search's own test and order (Neighbor.hpp), so the lists equal a fresh search within r.
   // Threads filter contiguous ranges of particles into their own parts, then copy them in place.
   const double r2 = radius_ * radius_;
@@ -257,6 +260,7 @@ void SemiDiscretisation<D>::update_geometry() {
 
 template <int D>
 void SemiDiscretisation<D>::build_operators_now() {
+  const ScopedSeconds timed(seconds_.operators);
   const int p = options_.spatial_order;
   const bool limit = options_.limited && p >= 2;
   const std::span<const Vec<D>> src(sources_);
@@ -290,6 +294,7 @@ void SemiDiscretisation<D>::build_operators_now() {
 
 template <int D>
 void SemiDiscretisation<D>::extend_fields() {
+  const ScopedSeconds timed(seconds_.images);
   const std::size_t n = particle_count(), m = sources_.size();
   for (int k = 0; k < D; ++k) {
     std::vector<double>& out = u_ext_[k];
@@ -329,6 +334,7 @@ int SemiDiscretisation<D>::rhs(double /*t*/, std::span<const double> y, std::spa
     update_geometry();
     build_operators_now();
     extend_fields();
+    const ScopedSeconds timed(seconds_.update);
 
     const std::size_t n = particle_count();
     double* xdot = ydot.data();

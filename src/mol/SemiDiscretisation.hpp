@@ -47,6 +47,7 @@
 #include "boundary/Images.hpp"
 #include "eos/Eos.hpp"
 #include "geometry/Box.hpp"
+#include "geometry/Stopwatch.hpp"
 #include "neighbors/Neighbor.hpp"
 #include "neighbors/NeighborSearch.hpp"
 #include "particles/Particles.hpp"
@@ -124,6 +125,9 @@ class SemiDiscretisation {
   double stable_dt(std::span<const double> y, double cfl);
 
   const MolCounters& counters() const { return counters_; }
+  // Wall seconds of rhs and begin_step by component, accumulated; `update` is the rhs loop.
+  const ComponentSeconds& seconds() const { return seconds_; }
+  std::optional<SearchMethod> search_used() const { return search_used_; }  // of the last list build
   const MolOptions& options() const { return options_; }
 
   // Inspection, as of the last rhs or stable_dt: the radius r, the sources (fluid positions,
@@ -150,6 +154,8 @@ class SemiDiscretisation {
   MolOptions options_;
   MolCounters counters_;
   std::optional<InvalidParticle> last_invalid_;
+  ComponentSeconds seconds_;
+  std::optional<SearchMethod> search_used_;
   std::vector<double> m_;
   std::vector<std::int64_t> id_;
   std::vector<std::int32_t> material_;

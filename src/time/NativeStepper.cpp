@@ -1,6 +1,7 @@
 #include "time/NativeStepper.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -55,6 +56,7 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   }
   if (options_.conservative) {
     // The flux form needs no neighbours or operators: only the smallest gap for the time step.
+    const ScopedSeconds timed(seconds_.neighbors);
     sorted_x_.resize(p.size());
     for (std::size_t i = 0; i < p.size(); ++i) sorted_x_[i] = p.x[i][0];
     std::sort(sorted_x_.begin(), sorted_x_.end());
@@ -68,6 +70,7 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   for (int k = 0; k < D; ++k)
     if (box_.periodic[k]) radius = std::min(radius, 0.499 * (box_.hi[k] - box_.lo[k]));
   if (has_images_) {
+    const ScopedSeconds timed(seconds_.images);
     build_images<D>(p, box_, boundary_, radius, images_);
     source_positions<D>(p.x, images_, sources_);
   } else {
@@ -75,7 +78,8 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   }
   counters_.boundary_images = static_cast<std::int64_t>(images_.size());
   const std::span<const Vec<D>> x(sources_);
-  search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
+  const auto t_neighbors = std::chrono::steady_clock::now();
+  search_used_ = search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
   const NeighborList& nl = neighbors_;
 
   double l_min = std::numeric_limits<double>::infinity();
@@ -86,7 +90,9 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     if (!nb.empty()) l_min = std::min(l_min, box_.displacement(p.x[i], x[nb[0]]).norm());
   }
   l_min_ = l_min;
+  seconds_.neighbors += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_neighbors).count();
 
+  const ScopedSeconds timed(seconds_.operators);
   const int order = spatial_order(options_.method);
   counters_.order_used = {};
   // All one-sided stencils of one order in one pass, so candidates are gathered once per particle.
@@ -101,11 +107,16 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     counters_.operator_builds += static_cast<std::int64_t>(into.size());
   };
   build(1, first_);
-  if (order >= 2) build(2, second_);
+  if (builds_second_order_operators()) build(2, second_);
   for (const auto& ops : order >= 2 ? second_ : first_) {
     const auto hist = count_orders<D>(ops);
     for (int q = 0; q < 5; ++q) counters_.order_used[q] += static_cast<std::int64_t>(hist[q]);
   }
+}
+
+template <int D>
+bool NativeStepper<D>::builds_second_order_operators() const {
+  return !options_.conservative && spatial_order(options_.method) >= 2;
 }
 
 template <int D>
@@ -140,6 +151,7 @@ void NativeStepper<D>::radial_source(Particles<D>& p, double dt) {
 
 template <int D>
 void NativeStepper<D>::step(Particles<D>& p, double dt) {
+  const ScopedSeconds timed(seconds_.update);
   if constexpr (D == 1) {
     if (options_.conservative) {
       const ConservativeOrder order = options_.method == SchemeMethod::Upwind ? ConservativeOrder::First
@@ -165,6 +177,7 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
   if (options_.alternate_sweeps && (counters_.steps % 2 == 1)) {
     for (auto& [axis, frac] : seq) axis = D - 1 - axis;
   }
+  double extension_seconds = 0.0;  // image fields: counted as images, not as the update
   for (const auto& [axis, frac] : seq) {
     // one_sided_stencils order: set 2 axis is the right (+) side, 2 axis + 1 the left.
     const std::size_t right = 2 * static_cast<std::size_t>(axis), left = right + 1;
@@ -173,13 +186,18 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
       ops.left2 = &second_[left];
       ops.right2 = &second_[right];
     }
-    extend_fields(p, axis);
+    {
+      const ScopedSeconds extending(extension_seconds);
+      extend_fields(p, axis);
+    }
     const SweepCounters c = sweep<D>(p, materials_, ops, SweepFields{uk_, P_, V_, h_}, axis, frac * dt,
                                      SweepOptions{options_.method, options_.limiter, options_.volume}, scratch_);
     counters_.lowered_to_first_order += c.lowered_to_first_order;
     counters_.kept_old_state += c.kept_old_state;
     ++counters_.sweeps;
   }
+  seconds_.images += extension_seconds;
+  seconds_.update -= extension_seconds;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t i = 0; i < n; ++i) p.x[i] = box_.wrap(p.x[i] + 0.5 * dt * (u_old_[i] + p.u[i]));

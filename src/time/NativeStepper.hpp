@@ -7,11 +7,13 @@
 // around the sweep, S(dt/2) at r^n, X(dt), S(dt/2) at r^{n+1}, and the local spacing is m V / r^alpha.
 #include <array>
 #include <cstdint>
+#include <optional>
 #include <vector>
 
 #include "boundary/Images.hpp"
 #include "eos/Eos.hpp"
 #include "geometry/Box.hpp"
+#include "geometry/Stopwatch.hpp"
 #include "neighbors/NeighborSearch.hpp"
 #include "particles/Particles.hpp"
 #include "scheme/Conservative1D.hpp"
@@ -58,6 +60,12 @@ class NativeStepper {
   void step(Particles<D>& p, double dt);
 
   const StepCounters& counters() const { return counters_; }
+  // Wall seconds of prepare() and step() by component, accumulated.
+  const ComponentSeconds& seconds() const { return seconds_; }
+  // The neighbour search the last prepare() used (what Automatic chose); nullopt in the
+  // conservative form, which needs none.
+  std::optional<SearchMethod> search_used() const { return search_used_; }
+  bool builds_second_order_operators() const;
   // The boundary images of the last prepare() (their `surface` lists the free-surface particles).
   const BoundaryImages<D>& images() const { return images_; }
 
@@ -71,6 +79,8 @@ class NativeStepper {
   std::vector<Eos> materials_;
   NativeOptions options_;
   StepCounters counters_;
+  ComponentSeconds seconds_;
+  std::optional<SearchMethod> search_used_;
   // In the order of one_sided_stencils(D): x+, x-, y+, ...; built in place, storage reused.
   std::vector<WlsOperators<D>> first_, second_;
   OperatorBuildScratch<D> build_scratch_;

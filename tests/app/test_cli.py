@@ -43,6 +43,46 @@ with tempfile.TemporaryDirectory() as tmp:
         check(f.attrs["dimension"] == 1, "dimension attribute")
         check("uniform_1d" in f["run/problem_text"][()].decode(), "problem text stored")
 
+    # summary.json "components": what ran, what was not needed, and where the time went.
+    def components(problem, *sets):
+        d = os.path.join(tmp, "components")
+        args = ["run", os.path.join(root, "problems", problem), "--output", d]
+        for s in sets:
+            args += ["--set", s]
+        r = run(*args)
+        check(r.returncode == 0, f"{problem} {sets} exits 0: {r.stderr[-400:]}")
+        summary = json.load(open(os.path.join(d, "summary.json")))
+        c = summary.get("components", {})
+        for name, entry in c.items():
+            check(set(entry) == {"active", "what", "seconds"} and entry["seconds"] >= 0, f"{problem}: {name} entry {entry}")
+        loop = sum(v for k, v in summary["timings"].items() if k not in ("output", "reference_and_errors"))
+        timed = sum(e["seconds"] for k, e in c.items() if k != "output")
+        # The components partition the loop; the rest is the loop's own bookkeeping (dt, checks).
+        check(timed <= loop * (1 + 1e-9) + 1e-6, f"{problem}: components {timed} within the loop {loop}")
+        check("components:" in r.stderr, f"{problem}: components line printed")
+        return c
+
+    c = components("uniform_1d.toml", "particles.spacing=0.02")
+    check(not c["images"]["active"], "periodic 1D: no images")
+    check(c["operators"]["active"] and "orders 1 and 2" in c["operators"]["what"], f"BW: second-order fits {c['operators']}")
+    check(c["neighbors"]["what"] in ("cell_list", "kd_tree"), f"search named {c['neighbors']}")
+    check(c["output"]["what"].startswith("fields: "), "output lists the fields")
+    c = components("uniform_1d.toml", "particles.spacing=0.02", "scheme.method=upwind", "output.fields=[\"pressure\"]")
+    check(c["operators"]["what"].endswith("order 1"), f"upwind: no second-derivative fits {c['operators']}")
+    check(c["output"]["what"] == "fields: pressure", f"only the asked fields {c['output']}")
+    c = components("uniform_3d.toml", "time.end_time=0.01", "output.interval=0.01")
+    check(c["images"]["active"] and c["images"]["what"] == "wall mirrors", f"3D walls: mirrors {c['images']}")
+    c = components("liquid_disk_radial_1d.toml", "time.end_time=0.002", "output.interval=0.002")
+    # the axis r = 0 is a wall (mirrors), the rim a free surface (ghosts)
+    check(c["images"]["what"] == "wall mirrors and free-surface ghosts" and c["images"]["active"], f"free surface: ghosts {c['images']}")
+    check(c.get("radial_source", {}).get("active"), "radial problem: radial source active")
+    c = components("sod_1d.toml", "time.end_time=0.01", "output.times=[0.01]")
+    check(not c["operators"]["active"] and not c["images"]["active"], f"conservative form: no fits, no images {c}")
+    check(c["neighbors"]["what"] == "sorted positions", f"conservative form: no search {c['neighbors']}")
+    c = components("uniform_1d.toml", "particles.spacing=0.02", "time.integrator=arkode", "scheme.method=upwind")
+    check(c["integrator"]["active"] and "SSP_RK3" in c["integrator"]["what"], f"ARKODE integrator {c.get('integrator')}")
+    check("N_Vector serial" in c["integrator"]["what"], "a 50-particle state stays on the serial N_Vector")
+
     # Bad input: exit code 2, file:line:col and key, and earlier results untouched.
     bad = os.path.join(tmp, "bad.toml")
     text = open(uniform).read().replace("cfl = 0.5", "cfl = -0.5")

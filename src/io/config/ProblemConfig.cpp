@@ -414,8 +414,8 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   if (p.time.growth) tim.require(*p.time.growth > 1, "growth", "must be > 1");
   static const std::vector<std::string> nvectors{"auto", "serial", "openmp"};
   p.time.nvector = tim.choice("nvector", nvectors, "auto",
-                              "arkode: N_Vector of the state. auto: OpenMP when threads are on and the steps are fixed "
-                              "(bit-identical to serial), serial for adaptive steps (whose error norms an OpenMP sum "
+                              "arkode: N_Vector of the state. auto: OpenMP when threads are on, the steps are fixed "
+                              "(bit-identical to serial) and the state has >= 1e5 values, else serial; never for adaptive steps (whose error norms an OpenMP sum "
                               "would make depend on the thread count); openmp: always when threads are on.");
   tim.require(p.time.nvector != "openmp" || arkode_openmp_vector(), "nvector",
               "this build has no OpenMP N_Vector (LPM_OPENMP off or SUNDIALS without nvecopenmp)");
