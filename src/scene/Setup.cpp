@@ -1,5 +1,6 @@
 #include "scene/Setup.hpp"
 
+#include "particles/Morton.hpp"
 #include "reference/VortexSolutions.hpp"
 
 #include <algorithm>
@@ -194,6 +195,7 @@ Scene<D> build_scene(const ProblemSpec& spec) {
                                     spec.path, f, fmt::join(scene.particles.x[i].data(), scene.particles.x[i].data() + D, ", "),
                                     scene.particles.P[i], scene.particles.V[i], pressure_floor(eos)));
   }
+  if (D > 1 && spec.particles.order == "morton") reorder_morton(scene.particles, scene.box);
   return scene;
 }
 

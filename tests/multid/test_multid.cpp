@@ -120,13 +120,19 @@ SplitComparison compare_rows(const Particles<1>& p1, const Particles<D>& pd) {
   const std::size_t n = p1.size();
   REQUIRE(pd.size() % n == 0);
   auto rel = [](double a, double b, double scale) { return std::abs(a - b) / scale; };
+  // Ids number the lattice points with x fastest (row-major), whatever the storage order (Morton
+  // in 2D/3D): id j < n is particle j of the first row, the 1D run's particle j.
+  std::vector<std::size_t> first_row(n);
+  for (std::size_t i = 0; i < pd.size(); ++i)
+    if (pd.id[i] < static_cast<std::int64_t>(n)) first_row[static_cast<std::size_t>(pd.id[i])] = i;
+  for (std::size_t j = 0; j < n; ++j) REQUIRE(p1.id[j] == static_cast<std::int64_t>(j));
   for (std::size_t i = 0; i < pd.size(); ++i) {
-    const std::size_t j = i % n;  // lattice points are ordered with x fastest: row-major
+    const std::size_t j = static_cast<std::size_t>(pd.id[i]) % n, r = first_row[j];
     const double du = rel(pd.u[i][0], p1.u[j][0], 1.0);  // u is O(amplitude c): absolute, in units of c ~ 1
     c.vs_1d = std::max({c.vs_1d, rel(pd.P[i], p1.P[j], p1.P[j]), rel(pd.V[i], p1.V[j], p1.V[j]), du,
                         rel(pd.x[i][0], p1.x[j][0], 1.0)});
-    c.between_rows = std::max({c.between_rows, rel(pd.P[i], pd.P[j], pd.P[j]), rel(pd.u[i][0], pd.u[j][0], 1.0),
-                               rel(pd.x[i][0], pd.x[j][0], 1.0)});
+    c.between_rows = std::max({c.between_rows, rel(pd.P[i], pd.P[r], pd.P[r]), rel(pd.u[i][0], pd.u[r][0], 1.0),
+                               rel(pd.x[i][0], pd.x[r][0], 1.0)});
     for (int k = 1; k < D; ++k) c.transverse = std::max(c.transverse, std::abs(pd.u[i][k]));
   }
   return c;

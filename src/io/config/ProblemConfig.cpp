@@ -335,6 +335,11 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.particles.perturbation = part.number("perturbation", 0.0, "Random displacement, as a fraction of spacing.");
   part.require(p.particles.perturbation >= 0 && p.particles.perturbation < 0.5, "perturbation", "must be in [0, 0.5)");
   p.particles.seed = part.integer("seed", 1, "Seed of the perturbation.");
+  static const std::vector<std::string> orders{"morton", "lattice"};
+  p.particles.order = part.choice("order", orders, "morton",
+                                  "Storage order of the particles in 2D/3D: morton (along a Z curve, so that "
+                                  "neighbours are near in memory) or lattice (as generated, x fastest). 1D keeps "
+                                  "the lattice order, which is already sorted along x.");
 
   auto fluids = root.tables("fluid");
   if (fluids.empty()) reader.fail("fluid", nullptr, "missing required section [[fluid]]");

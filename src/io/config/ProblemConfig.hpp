@@ -63,6 +63,7 @@ struct ParticleSpec {
   std::string lattice;
   double spacing = 0.0;
   double perturbation = 0.0;  // fraction of spacing
+  std::string order = "morton";  // storage order: "morton" (2D/3D) or "lattice"
   long seed = 1;
 };
 
