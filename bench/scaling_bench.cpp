@@ -1,4 +1,4 @@
-// Throughput, memory and scaling with particle count of the two integrators on a periodic
+// Throughput, memory and scaling with particle count (1e4, 1e5, 1e6) of the two integrators on a periodic
 // uniform lattice gas with a small smooth perturbation, in 1D, 2D and 3D:
 //   BM_native<D>/n/method  one native step (prepare = neighbours + operators, Strang sweeps);
 //                          method 0 upwind (first order), 3 beam_warming_limited (second order)
@@ -192,11 +192,11 @@ constexpr long kLimited = static_cast<long>(SchemeMethod::BeamWarmingLimited);
 }  // namespace
 
 BENCHMARK(BM_native<1>)->Apply([](auto* b) { sizes(b, {10000, 100000, 1000000}, {kUpwind, kLimited}); });
-BENCHMARK(BM_native<2>)->Apply([](auto* b) { sizes(b, {10000, 100000}, {kUpwind, kLimited}); });
-BENCHMARK(BM_native<3>)->Apply([](auto* b) { sizes(b, {10000, 100000}, {kUpwind, kLimited}); });
+BENCHMARK(BM_native<2>)->Apply([](auto* b) { sizes(b, {10000, 100000, 1000000}, {kUpwind, kLimited}); });
+BENCHMARK(BM_native<3>)->Apply([](auto* b) { sizes(b, {10000, 100000, 1000000}, {kUpwind, kLimited}); });
 BENCHMARK(BM_mol<1>)->Apply([](auto* b) { sizes(b, {10000, 100000, 1000000}, {1, 2}); });
-BENCHMARK(BM_mol<2>)->Apply([](auto* b) { sizes(b, {10000, 100000}, {1, 2}); });
-BENCHMARK(BM_mol<3>)->Apply([](auto* b) { sizes(b, {10000, 100000}, {1, 2}); });
+BENCHMARK(BM_mol<2>)->Apply([](auto* b) { sizes(b, {10000, 100000, 1000000}, {1, 2}); });
+BENCHMARK(BM_mol<3>)->Apply([](auto* b) { sizes(b, {10000, 100000, 1000000}, {1, 2}); });
 
 BENCHMARK(BM_order<2>)->Apply([](auto* b) { sizes(b, {100000}, {0, 1, 2}); });
 BENCHMARK(BM_order<3>)->Apply([](auto* b) { sizes(b, {100000}, {0, 1, 2}); });
