@@ -223,39 +223,25 @@ void SemiDiscretisation<D>::update_geometry() {
   }
   const ScopedSeconds timed(seconds_.neighbors);
   // The search's own test and order (Neighbor.hpp), so the lists equal a fresh search within r.
-  // Threads filter contiguous ranges of particles into their own parts, then copy them in place.
   const double r2 = radius_ * radius_;
-  neighbors_.offsets.resize(n + 1);
-  neighbors_.offsets[0] = 0;
   const int threads = threads_for(n / 4);  // light work per particle
   if (row_parts_.size() < static_cast<std::size_t>(threads)) row_parts_.resize(threads);
-#pragma omp parallel num_threads(threads)
-  {
-    const auto [first, last] = part_range(n, thread_index(), thread_count());
-    RowPart& part = row_parts_[thread_index()];
-    part.indices.clear();
-    for (std::size_t i = first; i < last; ++i) {
-      part.row.clear();
-      for (const Index j : verlet_.of(i)) {
-        const double d2 = squared_distance(box_, x[i], x[j]);
-        if (d2 <= r2) part.row.push_back({j, d2});
-      }
-      if (images) {
-        for (const Index k : image_pairs_.of(i))
-          part.row.push_back({static_cast<Index>(n + k), squared_distance(box_, x[i], images_.x[k])});
-      }
-      std::sort(part.row.begin(), part.row.end());
-      for (const Neighbor& nb : part.row) part.indices.push_back(nb.index);
-      neighbors_.offsets[i + 1] = static_cast<Index>(part.row.size());  // a count until the prefix sum
-    }
-#pragma omp barrier
-#pragma omp single
-    {
-      for (std::size_t i = 0; i < n; ++i) neighbors_.offsets[i + 1] += neighbors_.offsets[i];
-      neighbors_.indices.resize(static_cast<std::size_t>(neighbors_.offsets[n]));
-    }
-    std::copy(part.indices.begin(), part.indices.end(), neighbors_.indices.begin() + neighbors_.offsets[first]);
-  }
+  fill_rows(n, {}, threads,
+            [&](std::size_t i, int t, std::vector<Index>& out) {
+              std::vector<Neighbor>& row = row_parts_[t];
+              row.clear();
+              for (const Index j : verlet_.of(i)) {
+                const double d2 = squared_distance(box_, x[i], x[j]);
+                if (d2 <= r2) row.push_back({j, d2});
+              }
+              if (images) {
+                for (const Index k : image_pairs_.of(i))
+                  row.push_back({static_cast<Index>(n + k), squared_distance(box_, x[i], images_.x[k])});
+              }
+              std::sort(row.begin(), row.end());
+              for (const Neighbor& nb : row) out.push_back(nb.index);
+            },
+            neighbors_, rows_);
 }
 
 template <int D>

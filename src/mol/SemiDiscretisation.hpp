@@ -170,11 +170,8 @@ class SemiDiscretisation {
   NeighborList verlet_;        // fluid-fluid within r (1 + skin), at built_at_
   NeighborList image_pairs_;   // fluid-image within r, this evaluation
   NeighborList neighbors_;     // filtered, within r, sources = fluid then images
-  struct RowPart {  // one per thread: the filtered rows of a contiguous range of particles
-    std::vector<Neighbor> row;
-    std::vector<Index> indices;
-  };
-  std::vector<RowPart> row_parts_;
+  std::vector<std::vector<Neighbor>> row_parts_;  // one per thread: the row being filtered
+  RowBuildScratch rows_;
   // A build's sets, swapped into place, one buffer per destination (high_, curvature_, first_)
   // so that each keeps its own storage.
   std::array<std::vector<WlsOperators<D>>, 3> built_;

@@ -40,36 +40,15 @@ template <int D>
 template <class QueryInto>
 void NeighborSearch<D>::gather_in_cell_order(QueryInto&& query_into, NeighborList& list) {
   const auto& order = query_cells_.cell_order();
-  const std::size_t n = order.size();
-  start_.resize(n);
-  count_.resize(n);
-  list.offsets.resize(n + 1);
-  list.offsets[0] = 0;
-  const int threads = threads_for(n / 4);  // light work per particle
+  const int threads = threads_for(order.size() / 4);  // light work per particle
   if (parts_.size() < static_cast<std::size_t>(threads)) parts_.resize(threads);
-#pragma omp parallel num_threads(threads)
-  {
-    const auto [first, last] = part_range(n, thread_index(), thread_count());
-    Part& part = parts_[thread_index()];
-    part.indices.clear();
-    for (std::size_t k = first; k < last; ++k) {
-      const Index i = order[k];
-      query_into(i, part.found, part.scratch);
-      start_[i] = static_cast<Index>(part.indices.size());
-      count_[i] = static_cast<Index>(part.found.size());
-      for (const auto& f : part.found) part.indices.push_back(f.index);
-    }
-#pragma omp barrier
-#pragma omp single
-    {
-      for (std::size_t i = 0; i < n; ++i) list.offsets[i + 1] = list.offsets[i] + count_[i];
-      list.indices.resize(static_cast<std::size_t>(list.offsets[n]));
-    }
-    for (std::size_t k = first; k < last; ++k) {
-      const Index i = order[k];
-      std::copy_n(part.indices.begin() + start_[i], count_[i], list.indices.begin() + list.offsets[i]);
-    }
-  }
+  fill_rows(order.size(), std::span<const Index>(order), threads,
+            [&](std::size_t i, int t, std::vector<Index>& out) {
+              Part& part = parts_[t];
+              query_into(static_cast<Index>(i), part.found, part.scratch);
+              for (const auto& f : part.found) out.push_back(f.index);
+            },
+            list, rows_);
 }
 
 template <int D>

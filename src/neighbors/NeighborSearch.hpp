@@ -56,19 +56,17 @@ class NeighborSearch {
   template <class QueryInto>
   void gather_in_cell_order(QueryInto&& query_into, NeighborList& list);
 
-  // One per thread: a contiguous range of the cell order is queried into it.
+  // One per thread: the query buffers of the rows it computes.
   struct Part {
     std::vector<Neighbor> found;
     std::vector<std::pair<std::uint32_t, double>> scratch;
-    std::vector<Index> indices;
   };
 
   CellList<D> query_cells_;
   CellList<D> source_cells_;
   KdTree<D> tree_;
   std::vector<Part> parts_;
-  std::vector<Index> start_;  // of each query's list in its thread's part
-  std::vector<Index> count_;
+  RowBuildScratch rows_;
 };
 
 // Neighbours among `sources` of each point of `queries`. With queries_are_sources, query i is
