@@ -242,35 +242,52 @@ def run_lpm_retrying(lpm, problem, sets, run_dir):
         time.sleep(RETRY_SECONDS)
 
 
-def study(args, configs, common_sets, reference, end_time):
-    rows = []
-    for config in configs:
-        run_dir = args.output_dir / "runs" / run_dir_name(config.name)
-        sets = common_sets + config.sets + (["reference.kind=none"] if reference else [])
-        print(f"running {config.name} -> {run_dir}", file=sys.stderr, flush=True)
-        code, summary, last_line = run_lpm_retrying(args.lpm, args.problem, sets, run_dir)
-        if reference and summary is not None and code == 0 and summary.get("status") == "ok":
-            try:
-                summary["errors"] = snapshot_errors(final_snapshot(run_dir), reference, end_time)
-                summary["reference"] = reference[5] + " (shared)"
-            except (OSError, KeyError, ValueError) as error:
-                summary["status"] = summary["failure"] = f"no final snapshot: {error}"
-        status, error = run_error(code, summary, last_line, args.field, args.norm)
-        summary = summary or {}
-        arkode = summary.get("arkode") or {}
-        rows.append({
-            "config": config.name, "family": config.family, "status": status, "field": args.field,
-            "norm": args.norm, "error": error, "loop_seconds": loop_seconds(summary),
-            "wall_seconds": summary.get("wall_seconds"), "steps": summary.get("steps"),
-            "rhs_evaluations": summary.get("rhs_evaluations"), "rejected_steps": summary.get("rejected_steps"),
-            "integrator": summary.get("integrator"), "stepper": arkode.get("stepper"),
-            "table": arkode.get("table"), "mode": arkode.get("mode"), "spatial_order": arkode.get("spatial_order"),
-            "pareto_time": False, "pareto_rhs": False, "reference": summary.get("reference"),
-            "run_dir": str(run_dir), "sets": " ".join(config.sets),
-        })
+def shared_evaluator(reference, end_time):
+    """run_config's evaluate for a shared_reference (None for none): the final snapshot's errors."""
+    if reference is None:
+        return None
+    return lambda run_dir: (snapshot_errors(final_snapshot(run_dir), reference, end_time), reference[5] + " (shared)")
+
+
+def run_config(args, config, common_sets, run_dir, evaluate=None):
+    """One row: `lpm run` of config (common_sets first) into run_dir. With evaluate, the run has
+    reference.kind = none and its errors are evaluate(run_dir) -> (errors, reference name), which
+    may raise OSError, KeyError or ValueError (the row then fails)."""
+    sets = common_sets + config.sets + (["reference.kind=none"] if evaluate else [])
+    print(f"running {config.name} -> {run_dir}", file=sys.stderr, flush=True)
+    code, summary, last_line = run_lpm_retrying(args.lpm, args.problem, sets, run_dir)
+    if evaluate and summary is not None and code == 0 and summary.get("status") == "ok":
+        try:
+            summary["errors"], summary["reference"] = evaluate(run_dir)
+        except (OSError, KeyError, ValueError) as error:
+            summary["status"] = summary["failure"] = f"no final snapshot: {error}"
+    status, error = run_error(code, summary, last_line, args.field, args.norm)
+    summary = summary or {}
+    arkode = summary.get("arkode") or {}
+    return {
+        "config": config.name, "family": config.family, "status": status, "field": args.field,
+        "norm": args.norm, "error": error, "loop_seconds": loop_seconds(summary),
+        "wall_seconds": summary.get("wall_seconds"), "steps": summary.get("steps"),
+        "rhs_evaluations": summary.get("rhs_evaluations"), "rejected_steps": summary.get("rejected_steps"),
+        "integrator": summary.get("integrator"), "stepper": arkode.get("stepper"),
+        "table": arkode.get("table"), "mode": arkode.get("mode"), "spatial_order": arkode.get("spatial_order"),
+        "pareto_time": False, "pareto_rhs": False, "reference": summary.get("reference"),
+        "particles": summary.get("particles"), "run_dir": str(run_dir), "sets": " ".join(config.sets),
+    }
+
+
+def mark_pareto(rows):
+    """Sets pareto_time and pareto_rhs of the rows on the front of each cost."""
     for cost in ("time", "rhs"):
         for index in pareto_front(rows, cost_key(cost)):
             rows[index][f"pareto_{cost}"] = True
+
+
+def study(args, configs, common_sets, reference, end_time):
+    evaluate = shared_evaluator(reference, end_time)
+    rows = [run_config(args, config, common_sets, args.output_dir / "runs" / run_dir_name(config.name), evaluate)
+            for config in configs]
+    mark_pareto(rows)
     return rows
 
 
@@ -326,6 +343,16 @@ def markdown_table(rows, field, norm):
     return "\n".join(lines)
 
 
+def label(row):
+    """How a row is named in the cheapest table and on the plot: its "label", else its config."""
+    return row.get("label") or row["config"]
+
+
+def level_text(level):
+    """An error level as 5e-03, or 1.4e-03 when one digit does not show it."""
+    return f"{level:.0e}" if math.isclose(float(f"{level:.0e}"), level, rel_tol=1e-9) else f"{level:.1e}"
+
+
 def cheapest_table(rows, levels):
     lines = ["| error <= | cheapest by loop time | error | loop seconds | cheapest by rhs evaluations | error | rhs evaluations |",
              "|---:|---|---:|---:|---|---:|---:|"]
@@ -333,32 +360,39 @@ def cheapest_table(rows, levels):
         by_time, by_rhs = cheapest(rows, level, "loop_seconds"), cheapest(rows, level, "rhs_evaluations")
         cells = []
         for r, key, spec in ((by_time, "loop_seconds", ".4f"), (by_rhs, "rhs_evaluations", "d")):
-            cells += ["-", "-", "-"] if r is None else [r["config"], format(r["error"], ".3e"), format(r[key], spec)]
-        lines.append(f"| {level:.0e} | " + " | ".join(cells) + " |")
+            cells += ["-", "-", "-"] if r is None else [label(r), format(r["error"], ".3e"), format(r[key], spec)]
+        lines.append(f"| {level_text(level)} | " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
-def plot(rows, path, title):
-    fig, axes = plt.subplots(1, 2, figsize=(14, 6), sharey=True)
+PLOT_COSTS = (("time", "loop seconds"), ("rhs", "RHS evaluations"))
+
+
+def plot(rows, path, title, costs=PLOT_COSTS, join=False):
+    """Error against each cost of costs ((cost, axis label) pairs), one panel each, log-log; one
+    series per family, its points joined in row order when join; the Pareto front named."""
+    fig, axes = plt.subplots(1, len(costs), figsize=(max(8, 7 * len(costs)), 6), sharey=True, squeeze=False)
+    axes = axes[0]
     families = list(dict.fromkeys(r["family"] for r in rows))
     markers = "osD^v<>ph*"
-    for ax, cost, label in ((axes[0], "time", "loop seconds"), (axes[1], "rhs", "RHS evaluations")):
+    for ax, (cost, axis_label) in zip(axes, costs):
         key = cost_key(cost)
         for k, family in enumerate(families):
-            points = sorted((r[key], r["error"]) for r in rows if r["family"] == family and usable(r, key))
+            points = [(r[key], r["error"]) for r in rows if r["family"] == family and usable(r, key)]
             if points:
-                ax.loglog(*zip(*points), markers[(k // 10) % len(markers)], color=f"C{k % 10}", label=family,
+                style = markers[(k // 10) % len(markers)] + ("-" if join else "")
+                ax.loglog(*zip(*(points if join else sorted(points))), style, color=f"C{k % 10}", label=family,
                           alpha=0.8)
         front = [rows[i] for i in pareto_front(rows, key)]
         if front:
-            costs, errors = [r[key] for r in front], [r["error"] for r in front]
-            ax.step(costs, errors, where="post", color="black", lw=1, label="Pareto front")
-            ax.loglog(costs, errors, "o", mfc="none", mec="black", ms=11)
+            front_costs, errors = [r[key] for r in front], [r["error"] for r in front]
+            ax.step(front_costs, errors, where="post", color="black", lw=1, label="Pareto front")
+            ax.loglog(front_costs, errors, "o", mfc="none", mec="black", ms=11)
             for r in front:
-                ax.annotate(r["config"], (r[key], r["error"]), textcoords="offset points", xytext=(6, 4), fontsize=7)
+                ax.annotate(label(r), (r[key], r["error"]), textcoords="offset points", xytext=(6, 4), fontsize=7)
         else:
             ax.text(0.5, 0.5, "no successful runs", transform=ax.transAxes, ha="center")
-        ax.set_xlabel(label)
+        ax.set_xlabel(axis_label)
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("error")
     if any(usable(r, "loop_seconds") for r in rows):
@@ -368,21 +402,22 @@ def plot(rows, path, title):
     plt.close(fig)
 
 
-def parse_args(argv):
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("problem", type=pathlib.Path, help="problem file (TOML)")
-    parser.add_argument("--particles", type=positive_int, help="particles along x (default: the problem's spacing)")
+def add_study_arguments(parser, output_dir_help, set_help):
+    """The options compare_time_schemes.py and work_precision.py share, after the problem and --particles."""
     parser.add_argument("--time", type=float, help="end time of every run (default: the problem's)")
-    parser.add_argument("--set", action="append", metavar="KEY=VALUE",
-                        help="override passed to every run before the configuration's own (repeatable)")
+    parser.add_argument("--set", action="append", metavar="KEY=VALUE", help=set_help)
     parser.add_argument("--configs", default="default", help="configuration file, or 'default'")
-    parser.add_argument("--output-dir", type=pathlib.Path, help="default: output/time_schemes/<problem name>")
+    parser.add_argument("--output-dir", type=pathlib.Path, help=output_dir_help)
     parser.add_argument("--lpm", type=pathlib.Path, default=DEFAULT_LPM, help=f"lpm binary (default {DEFAULT_LPM})")
     parser.add_argument("--field", choices=FIELDS, default="pressure")
     parser.add_argument("--norm", choices=NORMS, default="L1")
     parser.add_argument("--levels", help="comma-separated error levels for the cheapest-configuration table")
     parser.add_argument("--reference", choices=("auto", "per-run"), default="auto",
                         help="auto: one shared 1D grid reference when possible; per-run: each run's own")
+
+
+def parse_study_arguments(parser, argv):
+    """parser.parse_args(argv) with add_study_arguments' checks: --time > 0, --levels as floats, descending."""
     args = parser.parse_args(argv)
     if args.time is not None and not args.time > 0:
         parser.error("--time must be > 0")
@@ -394,31 +429,62 @@ def parse_args(argv):
     return args
 
 
-def main(argv=None):
-    args = parse_args(argv)
-    read = read_problem_length(args.problem, "compare_time_schemes")
+def parse_args(argv):
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("problem", type=pathlib.Path, help="problem file (TOML)")
+    parser.add_argument("--particles", type=positive_int, help="particles along x (default: the problem's spacing)")
+    add_study_arguments(parser, "default: output/time_schemes/<problem name>",
+                        "override passed to every run before the configuration's own (repeatable)")
+    return parse_study_arguments(parser, argv)
+
+
+def prepare_study(args, tool, directory):
+    """(problem, length along x, name, end time) with args.output_dir made (default
+    output/DIRECTORY/<name>), or None after saying on stderr why the study cannot run."""
+    read = read_problem_length(args.problem, tool)
     if read is None:
-        return 2
+        return None
     problem, length = read
     if not args.lpm.is_file():
-        print(f"compare_time_schemes: no lpm binary at {args.lpm} (use --lpm PATH)", file=sys.stderr)
+        print(f"{tool}: no lpm binary at {args.lpm} (use --lpm PATH)", file=sys.stderr)
+        return None
+    name = problem.get("problem", {}).get("name", args.problem.stem)
+    if args.output_dir is None:
+        args.output_dir = pathlib.Path("output") / directory / name
+    args.output_dir.mkdir(parents=True, exist_ok=True)
+    end_time = args.time if args.time is not None else float(problem.get("time", {}).get("end_time", 0.0))
+    return problem, length, name, end_time
+
+
+def write_outputs(rows, args, columns, title, tool, **plot_options):
+    """DIR/work_precision.csv and .png; the exit code: 1 if a run failed (skipped rows did not run), else 0."""
+    write_csv(rows, args.output_dir / "work_precision.csv", columns)
+    plot(rows, args.output_dir / "work_precision.png", title, **plot_options)
+    print(f"\n{args.output_dir / 'work_precision.csv'}\n{args.output_dir / 'work_precision.png'}")
+    failed = [r for r in rows if r["status"] != "ok" and not r["status"].startswith("skipped")]
+    if failed:
+        print(f"{tool}: {len(failed)} of {len(rows)} runs failed", file=sys.stderr)
+        return 1
+    return 0
+
+
+def main(argv=None):
+    args = parse_args(argv)
+    prepared = prepare_study(args, "compare_time_schemes", "time_schemes")
+    if prepared is None:
         return 2
+    problem, length, name, end_time = prepared
     try:
         configs = default_configs(arkode_tables(args.lpm)) if args.configs == "default" else read_configs(args.configs)
     except (OSError, ValueError, RuntimeError) as error:
         print(f"compare_time_schemes: {error}", file=sys.stderr)
         return 2
-    name = problem.get("problem", {}).get("name", args.problem.stem)
-    if args.output_dir is None:
-        args.output_dir = pathlib.Path("output") / "time_schemes" / name
-    args.output_dir.mkdir(parents=True, exist_ok=True)
 
     common_sets = list(args.set or [])
     if args.particles is not None:
         common_sets.append(f"particles.spacing={length / args.particles!r}")
     if args.time is not None:
         common_sets += time_overrides(problem, args.time)
-    end_time = args.time if args.time is not None else float(problem.get("time", {}).get("end_time", 0.0))
     reference = shared_reference(args, problem, common_sets, end_time) if args.reference == "auto" else None
 
     rows = study(args, configs, common_sets, reference, end_time)
@@ -426,16 +492,9 @@ def main(argv=None):
     print("\n(* on the Pareto front of error against loop seconds)\n")
     levels = args.levels if args.levels is not None else default_levels([r["error"] for r in rows])
     print(cheapest_table(rows, levels))
-    write_csv(rows, args.output_dir / "work_precision.csv", CSV_COLUMNS)
     particles = f", N = {args.particles}" if args.particles else ""
-    when = f", t = {end_time:g}"
-    plot(rows, args.output_dir / "work_precision.png", f"{name}: {args.field} {args.norm} error{when}{particles}")
-    print(f"\n{args.output_dir / 'work_precision.csv'}\n{args.output_dir / 'work_precision.png'}")
-    failed = [r for r in rows if r["status"] != "ok"]
-    if failed:
-        print(f"compare_time_schemes: {len(failed)} of {len(rows)} runs failed", file=sys.stderr)
-        return 1
-    return 0
+    title = f"{name}: {args.field} {args.norm} error, t = {end_time:g}{particles}"
+    return write_outputs(rows, args, CSV_COLUMNS, title, "compare_time_schemes")
 
 
 if __name__ == "__main__":

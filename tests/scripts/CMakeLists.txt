@@ -22,3 +22,22 @@ add_test(NAME scripts_figure1
   COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/figure1.py --particles 1200
           --output-dir ${CMAKE_CURRENT_BINARY_DIR}/figure1 --lpm $<TARGET_FILE:lpm>)
 set_tests_properties(scripts_figure1 PROPERTIES LABELS slow)
+
+# work_precision.py end to end on tiny ladders (a few seconds each): the Gaussian pulse at N = 100,
+# 200 to t = 0.002 with two configurations and one lpm rejects (skipped), and the liquid disk at
+# N = 20, 40 to t = 0.001 against a 100-particle 1D radial run. One thread each, sleeping waits,
+# so that the ARKODE runs do not spin against the other tests under ctest -j.
+set(_wp_check ${CMAKE_CURRENT_SOURCE_DIR}/check_work_precision.py)
+set(_wp_configs ${CMAKE_CURRENT_SOURCE_DIR}/wp_configs.txt)
+add_test(NAME scripts_work_precision_units COMMAND /usr/bin/python3 ${_wp_check} units ${PROJECT_SOURCE_DIR}/scripts)
+add_test(NAME scripts_work_precision
+  COMMAND /usr/bin/python3 ${_wp_check} study ${PROJECT_SOURCE_DIR}/scripts $<TARGET_FILE:lpm>
+          ${PROJECT_SOURCE_DIR}/problems/gaussian_pulse_1d.toml ${_wp_configs} ${CMAKE_CURRENT_BINARY_DIR}/wp_pulse
+          -- --particles 100,200 --time 0.002 --set reference.grid_cells=1600)
+add_test(NAME scripts_work_precision_radial
+  COMMAND /usr/bin/python3 ${_wp_check} radial ${PROJECT_SOURCE_DIR}/scripts $<TARGET_FILE:lpm>
+          ${PROJECT_SOURCE_DIR}/problems/liquid_disk_2d.toml ${PROJECT_SOURCE_DIR}/problems/liquid_disk_radial_1d.toml
+          ${CMAKE_CURRENT_BINARY_DIR}/wp_disk -- --particles 20,40 --time 0.001 --radial-particles 100
+          --configs ${_wp_configs})
+set_tests_properties(scripts_work_precision_units scripts_work_precision scripts_work_precision_radial PROPERTIES
+  LABELS fast ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")

@@ -19,21 +19,11 @@ import tempfile
 
 import numpy as np
 
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent.parent / "timeschemes"))
+from check_time_schemes import check, number, png_size  # noqa: E402
+
 RUNNING = ["native_upwind", "erk_o2_SSP_RK3"]
 SKIPPED = ["erk_unknown_table"]
-
-
-def check(condition, message):
-    if not condition:
-        raise AssertionError(message)
-
-
-def number(text):
-    return float(text) if text else None
-
-
-def is_png(path):
-    return pathlib.Path(path).is_file() and pathlib.Path(path).read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 def units(scripts):
@@ -42,10 +32,14 @@ def units(scripts):
     import work_precision as wp
 
     check(wp.three_levels([3e-4, 0.04]) == [2e-2, 2e-3, 5e-4], f"levels {wp.three_levels([3e-4, 0.04])}")
-    # A narrow range (one 1-2-5 level in it): quarter points in log, to two digits, within the range.
-    check(wp.three_levels([1e-3, 1.6e-3]) == [1.4e-3, 1.3e-3, 1.1e-3], f"narrow {wp.three_levels([1e-3, 1.6e-3])}")
+    # A narrow range (one 1-2-5 level in it): the ends and their geometric mean, rounded up to two digits.
+    check(wp.three_levels([1e-3, 1.6e-3]) == [1.6e-3, 1.3e-3, 1e-3], f"narrow {wp.three_levels([1e-3, 1.6e-3])}")
+    check(wp.three_levels([10.464, 64.815, 25.0]) == [65.0, 27.0, 11.0], f"disk {wp.three_levels([10.464, 64.815])}")
+    check([wp.round_up(v) for v in (1.0e-3, 1.0382e-6, 0.0201)] == [1e-3, 1.1e-6, 0.021], "round_up")
     check(wp.three_levels([2e-3, 2e-3]) == [2e-3], f"one error {wp.three_levels([2e-3, 2e-3])}")
     check(wp.three_levels([None]) == [], "no levels without errors")
+    texts = [cts.level_text(v) for v in (5 * 10.0**-6, 1.4e-3, 20.0)]
+    check(texts == ["5e-06", "1.4e-03", "2e+01"], f"level texts {texts}")
     message = 'sod_1d.toml:26:8: scheme.form: time.integrator = "arkode" integrates ... the particle form only'
     check(wp.adaptation(message, ["time.integrator=arkode"]) == "scheme.form=particle", "form adaptation")
     check(wp.adaptation(message, ["scheme.form=particle"]) is None, "no adaptation twice")
@@ -103,7 +97,8 @@ def read_csv(out_dir, scripts):
         reader = csv.DictReader(f)
         rows = list(reader)
     check(tuple(reader.fieldnames) == wp.CSV_COLUMNS, f"columns {reader.fieldnames}")
-    check(is_png(out_dir / "work_precision.png"), "work_precision.png is a PNG")
+    width, height = png_size(out_dir / "work_precision.png")
+    check(width > height > 200, f"work_precision.png is {width}x{height}")
     return rows
 
 
@@ -180,7 +175,8 @@ def main(argv):
 
 if __name__ == "__main__":
     try:
-        sys.exit(main(sys.argv))
+        code = main(sys.argv)
     except AssertionError as error:
         print(f"check_work_precision: FAILED: {error}", file=sys.stderr)
-        sys.exit(1)
+        code = 1
+    sys.exit(code)
