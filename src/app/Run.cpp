@@ -323,7 +323,9 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     progress.report(step, t, dt);
   }
   if (surface.active() && tot.failure.empty()) {  // the final state's row (surface found afresh)
+    const auto t0 = Clock::now();
     stepper.prepare(p);
+    t_prepare += seconds_since(t0);
     surface.record(t, p, stepper.images().surface);
   }
   // The last good state: the one before the step that went unstable, or the current one when the

@@ -76,6 +76,8 @@ with tempfile.TemporaryDirectory() as tmp:
     # the axis r = 0 is a wall (mirrors), the rim a free surface (ghosts)
     check(c["images"]["what"] == "wall mirrors and free-surface ghosts" and c["images"]["active"], f"free surface: ghosts {c['images']}")
     check(c.get("radial_source", {}).get("active"), "radial problem: radial source active")
+    c = components("vacuum_ball_3d.toml", "particles.spacing=0.25", "time.end_time=0.01", "output.times=[0.01]")
+    check(c["images"]["what"] == "free-surface ghosts" and c["images"]["active"], f"3D free surface: ghosts {c['images']}")
     c = components("sod_1d.toml", "time.end_time=0.01", "output.times=[0.01]")
     check(not c["operators"]["active"] and not c["images"]["active"], f"conservative form: no fits, no images {c}")
     check(c["neighbors"]["what"] == "sorted positions", f"conservative form: no search {c['neighbors']}")
