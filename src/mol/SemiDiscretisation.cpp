@@ -79,10 +79,8 @@ void SemiDiscretisation<D>::pack(const Particles<D>& p, std::span<double> y) con
 }
 
 template <int D>
-void SemiDiscretisation<D>::unpack(std::span<const double> y, Particles<D>& p) const {
+void SemiDiscretisation<D>::load(std::span<const double> y, Particles<D>& p) const {
   const std::size_t n = particle_count();
-  check_size(y.size(), state_size(), "unpack");
-  p.resize(n);
   const double* x = y.data();
   const double* u = x + n * D;
   const double* V = u + n * D;
@@ -96,6 +94,13 @@ void SemiDiscretisation<D>::unpack(std::span<const double> y, Particles<D>& p) c
     p.V[i] = V[i];
     p.P[i] = P[i];
   }
+}
+
+template <int D>
+void SemiDiscretisation<D>::unpack(std::span<const double> y, Particles<D>& p) const {
+  check_size(y.size(), state_size(), "unpack");
+  p.resize(particle_count());
+  load(y, p);
   p.m = m_;
   p.id = id_;
   p.material = material_;
@@ -130,20 +135,7 @@ std::size_t SemiDiscretisation<D>::count_invalid(std::span<const double> y) {
 template <int D>
 std::size_t SemiDiscretisation<D>::check_and_load(std::span<const double> y) {
   if (const std::size_t bad = count_invalid(y); bad > 0) return bad;
-  const std::size_t n = particle_count();
-  const double* x = y.data();
-  const double* u = x + n * D;
-  const double* V = u + n * D;
-  const double* P = V + n;
-  for (std::size_t i = 0; i < n; ++i) {
-    for (int k = 0; k < D; ++k) {
-      work_.x[i][k] = x[i * D + k];
-      work_.u[i][k] = u[i * D + k];
-    }
-    work_.x[i] = box_.wrap(work_.x[i]);
-    work_.V[i] = V[i];
-    work_.P[i] = P[i];
-  }
+  load(y, work_);
   return 0;
 }
 

@@ -138,6 +138,7 @@ class SemiDiscretisation {
 
  private:
   std::size_t check_and_load(std::span<const double> y);
+  void load(std::span<const double> y, Particles<D>& p) const;  // x (wrapped), u, V, P of y into p (sized)
   double desired_radius() const;  // support * h_max at the loaded state, capped (see top)
   double periodic_limit() const;  // 0.499 of the shortest periodic length (infinite if none)
   double max_displacement() const;
