@@ -76,36 +76,36 @@ void report(const char* form, long steps, const Drift& d) {
 // off once the pulse is damped (P range 0.33 then 0.25 of the initial), so it does not grow
 // with the steps. Bounds 3 times the measurements (1e-6 and 1.5e-6); the momentum stays at
 // round-off (the pulse is symmetric); and the pressure range must not grow.
-TEST_CASE("Long runs: 1e4 steps of a smooth periodic pulse conserve what each form promises", "[stability][long]") {
-  const Drift c = long_run("conservative", 10000);
-  report("conservative", 10000, c);
+namespace {
+
+// Runs both forms for `steps` steps and checks them against the bounds above.
+struct DriftBounds {
+  double conservative_energy, conservative_volume, particle_energy;
+};
+
+void check_long_runs(long steps, const DriftBounds& b) {
+  const Drift c = long_run("conservative", steps);
+  report("conservative", steps, c);
   REQUIRE(c.valid);
-  CHECK(c.energy < 1e-12);
+  CHECK(c.energy < b.conservative_energy);
   CHECK(c.momentum < 1e-18);
-  CHECK(c.volume < 3e-15);
+  CHECK(c.volume < b.conservative_volume);
   CHECK(c.amplitude <= 1.0);
 
-  const Drift p = long_run("particle", 10000);
-  report("particle", 10000, p);
+  const Drift p = long_run("particle", steps);
+  report("particle", steps, p);
   REQUIRE(p.valid);
-  CHECK(p.energy < 1e-6);
+  CHECK(p.energy < b.particle_energy);
   CHECK(p.momentum < 1e-16);
   CHECK(p.amplitude <= 1.0);
 }
 
-TEST_CASE("Long runs: 1e5 steps of a smooth periodic pulse", "[stability][long][slow]") {
-  const Drift c = long_run("conservative", 100000);
-  report("conservative", 100000, c);
-  REQUIRE(c.valid);
-  CHECK(c.energy < 1e-11);
-  CHECK(c.momentum < 1e-18);
-  CHECK(c.volume < 2e-14);
-  CHECK(c.amplitude <= 1.0);
+}  // namespace
 
-  const Drift p = long_run("particle", 100000);
-  report("particle", 100000, p);
-  REQUIRE(p.valid);
-  CHECK(p.energy < 1.5e-6);
-  CHECK(p.momentum < 1e-16);
-  CHECK(p.amplitude <= 1.0);
+TEST_CASE("Long runs: 1e4 steps of a smooth periodic pulse conserve what each form promises", "[stability][long]") {
+  check_long_runs(10000, {1e-12, 3e-15, 1e-6});
+}
+
+TEST_CASE("Long runs: 1e5 steps of a smooth periodic pulse", "[stability][long][slow]") {
+  check_long_runs(100000, {1e-11, 2e-14, 1.5e-6});
 }
