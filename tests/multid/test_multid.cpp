@@ -152,6 +152,9 @@ SplitComparison compare_rows(const Particles<1>& p1, const Particles<D>& pd) {
 // 2.73e-3 -> 1.44e-3, 1.93e-3 -> 1.01e-3. The brief's 1e-12 is therefore not reachable with these
 // stencils; the test asserts the row identity to 1e-12 and that the difference to 1D falls at
 // least like h^0.8 (measured 0.83-0.93), with a bound of 5e-3 at h = 0.02.
+// Cause of the first order: 4 periodic rows cap the search radius at 0.499 x 4 h < 2 h, and every
+// second-order fit falls to order 1 (order_used; measured 2D beam_warming, h = 0.02: all 4 x 200 fits
+// order 1). With 8 rows see the next test.
 TEST_CASE("Directional splitting: a y-uniform wave stays y-uniform and approaches the 1D run", "[multid]") {
   for (const char* m : {"upwind", "beam_warming", "beam_warming_limited"}) {
     std::array<double, 2> diff2{}, diff3{};
@@ -179,6 +182,116 @@ TEST_CASE("Directional splitting: a y-uniform wave stays y-uniform and approache
     CHECK(diff3[0] <= 5e-3);
     CHECK(std::log2(diff2[0] / diff2[1]) >= 0.8);
     CHECK(std::log2(diff3[0] / diff3[1]) >= 0.8);
+  }
+}
+
+// (a') Directional splitting with the stencils at full order. With 4 rows (test above) the search
+// radius is capped at 0.499 of the periodic width = 2 h, below what the order-2 one-sided 2D fits
+// need: every particle falls to order 1 (order_used), which is why that difference is first order.
+// Here 8 rows (3D: 8 x 8), so the radius (scheme.support 2.6 h) is not capped, and the 1D run replays the D-dimensional
+// run's dt sequence with the same splitting: on steps where the D-dimensional Strang sequence is
+// X(dt/2) ... X(dt/2) the 1D run takes two X(dt/2) sweeps on the same operators (two step(dt/2)
+// without prepare(), positions then reset to the trapezoid rule over dt), otherwise one X(dt).
+// A least-squares fit of a function of x alone over points in exactly the 1D stencil's columns
+// (dx = 1, 2 for order 2) has a zero-residual solution, so its d/dx weights summed per column are
+// the 1D ones, and d/dy of it is zero when the transverse offsets of the y-stencil lie in
+// {-1, 0, 1}. With the runs' support 2.6 h the 2D x+ stencil is 8 points in columns dx = 1, 2 (the
+// 60-degree cone holds 6 < 7, the half-space adds (1, +-2)): d/dx and d2/dx2 of sin(2 pi x) equal
+// the 1D ones to 1.3e-14 and 6.5e-13 (h = 0.02). The y+ stencil is the same set turned, so it holds
+// (+-2, 1): d/dy of sin(2 pi x) is 1.24e-3 -> 1.56e-4 -> 1.95e-5 (h = 0.02 -> 0.01 -> 0.005, O(h^3)),
+// and one y sweep of the y-uniform state changes it by 1.7e-7 -> 1.1e-8 -> 7.2e-10: the y sweep is
+// the whole 2D-1D difference. 3D: beam_warming matches the 1D run to round-off (2.5e-15, 4.3e-15).
+// Measured 2D (h = 0.02 -> 0.01 -> 0.005), largest relative difference to 1D with the same split:
+// beam_warming 5.51e-6 -> 6.92e-7 -> 8.66e-8 (order 3.0; with
+// the 1D run's own X(dt) steps instead: 3.97e-5 -> 1.07e-5 -> 3.15e-6); upwind 1.93e-3 -> 1.09e-3 ->
+// 5.77e-4 (0.83, 0.91; 3D 1.54e-3 -> 8.60e-4: first-order fits with other error constants than 1D's
+// one-point difference). 16 rows give the same numbers as 8.
+template <int D>
+struct SplitRun {
+  Particles<D> particles;
+  StepCounters counters;
+  std::vector<double> dts;
+  bool alternate = true;
+};
+
+template <int D>
+SplitRun<D> run_recording_dt(const ProblemSpec& spec) {
+  Scene<D> scene = build_scene<D>(spec);
+  const NativeOptions options = native_options(spec);
+  NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, options);
+  Particles<D>& p = scene.particles;
+  std::vector<double> dts;
+  double t = 0.0;
+  while (t < spec.time.end_time) {
+    stepper.prepare(p);
+    const double dt = std::min(stepper.stable_dt(p, spec.time.cfl), spec.time.end_time - t);
+    stepper.step(p, dt);
+    dts.push_back(dt);
+    t += dt;
+  }
+  return SplitRun<D>{p, stepper.counters(), dts, options.alternate_sweeps};
+}
+
+// The 1D run with the dt sequence and the x-sweep pattern of a D-dimensional Strang-split run.
+Particles<1> run_1d_same_split(const ProblemSpec& spec, const std::vector<double>& dts, bool alternate) {
+  Scene<1> scene = build_scene<1>(spec);
+  NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
+  Particles<1>& p = scene.particles;
+  for (std::size_t n = 0; n < dts.size(); ++n) {
+    stepper.prepare(p);
+    const double dt = dts[n];
+    if (!alternate || n % 2 == 0) {  // X(dt/2) ... X(dt/2)
+      const std::vector<Vec<1>> x0 = p.x, u0 = p.u;
+      stepper.step(p, 0.5 * dt);
+      stepper.step(p, 0.5 * dt);
+      for (std::size_t i = 0; i < p.size(); ++i) p.x[i] = scene.box.wrap(x0[i] + 0.5 * dt * (u0[i] + p.u[i]));
+    } else {  // ... X(dt) ...
+      stepper.step(p, dt);
+    }
+  }
+  return p;
+}
+
+TEST_CASE("Directional splitting with 8 rows: full-order stencils against the 1D run with the same splitting", "[multid][slow]") {
+  for (const char* m : {"upwind", "beam_warming"}) {
+    const int order = std::string(m) == "upwind" ? 1 : 2;
+    std::array<double, 2> diff2{}, diff3{};
+    for (int k = 0; k < 2; ++k) {
+      const double h = 0.02 / (1 << k);
+      const auto spec1 = read_problem_text("wave_1d.toml", wave_text(1, 1, h, m), {});
+      const auto r2 = run_recording_dt<2>(read_problem_text("wave_2d.toml", wave_text(2, 8, h, m), {}));
+      const auto r3 = run_recording_dt<3>(read_problem_text("wave_3d.toml", wave_text(3, 8, h, m), {}));
+      const auto c2 = compare_rows<2>(run_1d_same_split(spec1, r2.dts, r2.alternate), r2.particles);
+      const auto c3 = compare_rows<3>(run_1d_same_split(spec1, r3.dts, r3.alternate), r3.particles);
+      std::printf("splitting 8 rows, same split %-13s h = %.3f: 2D vs 1D %.3e, rows %.1e, v %.1e | 3D vs 1D %.3e, rows %.1e, v %.1e\n",
+                  m, h, c2.vs_1d, c2.between_rows, c2.transverse, c3.vs_1d, c3.between_rows, c3.transverse);
+      INFO(m << " h = " << h);
+      CHECK(c2.between_rows <= 1e-12);
+      CHECK(c3.between_rows <= 1e-12);
+      CHECK(c2.transverse <= 1e-14);
+      CHECK(c3.transverse <= 1e-14);
+      CHECK(invalid(r2.counters) == 0);
+      CHECK(invalid(r3.counters) == 0);
+      // Every fit reached the requested order (no radius cap, no lowering).
+      const std::int64_t n2 = static_cast<std::int64_t>(r2.particles.size()), n3 = static_cast<std::int64_t>(r3.particles.size());
+      CHECK(r2.counters.order_used[order] == 4 * n2);
+      CHECK(r3.counters.order_used[order] == 6 * n3);
+      diff2[k] = c2.vs_1d;
+      diff3[k] = c3.vs_1d;
+    }
+    INFO(m << " difference to 1D: 2D " << diff2[0] << " -> " << diff2[1] << ", 3D " << diff3[0] << " -> " << diff3[1]);
+    if (order == 2) {
+      // 3D: the 1D answer to round-off. 2D: third order towards it.
+      CHECK(diff3[0] <= 1e-12);
+      CHECK(diff3[1] <= 1e-12);
+      CHECK(diff2[0] <= 1e-5);
+      CHECK(std::log2(diff2[0] / diff2[1]) >= 2.5);
+    } else {
+      CHECK(diff2[0] <= 5e-3);
+      CHECK(diff3[0] <= 5e-3);
+      CHECK(std::log2(diff2[0] / diff2[1]) >= 0.8);
+      CHECK(std::log2(diff3[0] / diff3[1]) >= 0.8);
+    }
   }
 }
 
@@ -294,30 +407,35 @@ TEST_CASE("Riemann keys: normal and axis exclude each other, normal is normalise
 }
 
 // (b) Yee vortex (problems/yee_vortex_2d.toml, advected with (1, 1)) at t = 0.3, 32^2 .. 128^2
-// particles. Measured L1 of density: beam_warming 1.936e-3, 5.690e-4, 1.960e-4 (orders 1.77,
-// 1.54); beam_warming_limited 1.226e-3, 3.984e-4, 1.553e-4 (1.62, 1.36). The brief's 1.7 is NOT
-// reached on the finest pair. Stationary (velocity 0, t = 0.2) beam_warming gives 1.5, 1.3, so it
-// is not the advection. Likely cause (not verified): the Beam-Warming dt/2 correction of each
-// directional sweep carries only that direction's terms, while on rotating flow the second time
-// derivative along a particle path has cross terms (d/dt P_x contains -v_x P_y), leaving a
-// first-order-in-time error. At t = 1 the errors are not even monotone in h (beam_warming,
-// stationary: 3.8e-3, 1.1e-2, 2.9e-3), as the sheared lattice shrinks the time step. The test
-// holds the measured level: every doubling gains at least order 1.2, no invalid states.
-TEST_CASE("Yee vortex: L1 of density falls with resolution (order >= 1.2, not the 1.7 asked)", "[multid][slow]") {
-  for (const char* m : {"beam_warming", "beam_warming_limited"}) {
-    std::vector<double> e;
-    for (const double h : {0.3125, 0.15625, 0.078125}) {
-      const ProblemSpec spec = problem("yee_vortex_2d.toml", {fmt::format("particles.spacing={}", h), "time.end_time=0.3",
-                                                              std::string("scheme.method=") + m, "output.times=[]"});
-      const auto r = run_to_end<2>(spec);
-      e.push_back(l1_density<2>(spec, r.particles));
-      std::printf("yee %-21s N = %6zu  L1(rho) = %.4e  order %5.2f  %.3f s/step\n", m, r.particles.size(), e.back(),
-                  e.size() > 1 ? std::log2(e[e.size() - 2] / e.back()) : 0.0, r.seconds_per_step);
-      CHECK(invalid(r.counters) == 0);
-    }
-    for (std::size_t k = 1; k < e.size(); ++k) {
-      INFO(m << " order " << std::log2(e[k - 1] / e[k]));
-      CHECK(std::log2(e[k - 1] / e[k]) >= 1.2);
+// particles. The time error of the split scheme dominates on the finer lattices at the problem's
+// CFL 0.5: beam_warming 1.936e-3, 5.639e-4, 1.960e-4, 7.81e-5 to 256^2 (orders 1.78, 1.52, 1.33);
+// at CFL 0.25 orders 1.95, 1.78 (limited 1.92, 1.66); at CFL 0.125 beam_warming 2.076e-3,
+// 5.049e-4, 1.327e-4 (2.04, 1.93), limited 1.253e-3, 3.075e-4, 8.23e-5 (2.03, 1.90). So the
+// spatial order is 2; the shortfall at CFL 0.5 is a time error that falls with dt, but not as
+// fast as the spatial one (its source, perhaps the cross terms d/dt P_x = ... - v_x P_y that the
+// per-direction dt/2 correction lacks, is not found yet). The test asks the brief's 1.7 at CFL
+// 0.125 for both schemes, and at CFL 0.5 the measured level (every doubling gains >= 1.2);
+// no invalid states anywhere.
+TEST_CASE("Yee vortex: L1 of density falls at order >= 1.7 once dt is small (CFL 0.125)", "[multid][slow]") {
+  for (const auto& [cfl, least_order] : {std::pair{"0.125", 1.7}, std::pair{"0.5", 1.2}}) {
+    for (const char* m : {"beam_warming", "beam_warming_limited"}) {
+      std::vector<double> e;
+      for (const double h : {0.3125, 0.15625, 0.078125}) {
+        const ProblemSpec spec =
+            problem("yee_vortex_2d.toml", {fmt::format("particles.spacing={}", h), "time.end_time=0.3",
+                                           fmt::format("time.cfl={}", cfl), std::string("scheme.method=") + m,
+                                           "output.times=[]"});
+        const auto r = run_to_end<2>(spec);
+        e.push_back(l1_density<2>(spec, r.particles));
+        std::printf("yee CFL %-5s %-21s N = %6zu  L1(rho) = %.4e  order %5.2f  %.3f s/step\n", cfl, m,
+                    r.particles.size(), e.back(), e.size() > 1 ? std::log2(e[e.size() - 2] / e.back()) : 0.0,
+                    r.seconds_per_step);
+        CHECK(invalid(r.counters) == 0);
+      }
+      for (std::size_t k = 1; k < e.size(); ++k) {
+        INFO(m << " at CFL " << cfl << ": order " << std::log2(e[k - 1] / e[k]));
+        CHECK(std::log2(e[k - 1] / e[k]) >= least_order);
+      }
     }
   }
 }
