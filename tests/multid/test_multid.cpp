@@ -138,6 +138,21 @@ SplitComparison compare_rows(const Particles<1>& p1, const Particles<D>& pd) {
   return c;
 }
 
+// Every row of both runs the same, no transverse velocity, no invalid states.
+void check_y_uniform(const SplitComparison& c2, const SplitComparison& c3, const StepCounters& k2, const StepCounters& k3) {
+  CHECK(c2.between_rows <= 1e-12);
+  CHECK(c3.between_rows <= 1e-12);
+  CHECK(c2.transverse <= 1e-14);
+  CHECK(c3.transverse <= 1e-14);
+  CHECK(invalid(k2) == 0);
+  CHECK(invalid(k3) == 0);
+}
+
+void report_split(const char* setup, const char* method, double h, const SplitComparison& c2, const SplitComparison& c3) {
+  std::printf("splitting %s %-13s h = %.3f: 2D vs 1D %.3e, rows %.1e, v %.1e | 3D vs 1D %.3e, rows %.1e, v %.1e\n", setup,
+              method, h, c2.vs_1d, c2.between_rows, c2.transverse, c3.vs_1d, c3.between_rows, c3.transverse);
+}
+
 // (a) Directional splitting. A sound wave along x in a 2D box of 4 rows and a 3D box of 3 x 3
 // rows, periodic everywhere, against the 1D run with the same method and lattice spacing.
 // What holds to round-off: every row of the 2D/3D run is the same (measured <= 2.2e-16) and the
@@ -165,15 +180,9 @@ TEST_CASE("Directional splitting: a y-uniform wave stays y-uniform and approache
       const auto r3 = run_to_end<3>(read_problem_text("wave_3d.toml", wave_text(3, 3, h, m), {}));
       const auto c2 = compare_rows<2>(r1.particles, r2.particles);
       const auto c3 = compare_rows<3>(r1.particles, r3.particles);
-      std::printf("splitting %-21s h = %.3f: 2D vs 1D %.3e, rows %.1e, v %.1e | 3D vs 1D %.3e, rows %.1e, v %.1e\n", m,
-                  h, c2.vs_1d, c2.between_rows, c2.transverse, c3.vs_1d, c3.between_rows, c3.transverse);
+      report_split("4 / 3 x 3 rows", m, h, c2, c3);
       INFO(m << " h = " << h);
-      CHECK(c2.between_rows <= 1e-12);
-      CHECK(c3.between_rows <= 1e-12);
-      CHECK(c2.transverse <= 1e-14);
-      CHECK(c3.transverse <= 1e-14);
-      CHECK(invalid(r2.counters) == 0);
-      CHECK(invalid(r3.counters) == 0);
+      check_y_uniform(c2, c3, r2.counters, r3.counters);
       diff2[k] = c2.vs_1d;
       diff3[k] = c3.vs_1d;
     }
@@ -263,15 +272,9 @@ TEST_CASE("Directional splitting with 8 rows: full-order stencils against the 1D
       const auto r3 = run_recording_dt<3>(read_problem_text("wave_3d.toml", wave_text(3, 8, h, m), {}));
       const auto c2 = compare_rows<2>(run_1d_same_split(spec1, r2.dts, r2.alternate), r2.particles);
       const auto c3 = compare_rows<3>(run_1d_same_split(spec1, r3.dts, r3.alternate), r3.particles);
-      std::printf("splitting 8 rows, same split %-13s h = %.3f: 2D vs 1D %.3e, rows %.1e, v %.1e | 3D vs 1D %.3e, rows %.1e, v %.1e\n",
-                  m, h, c2.vs_1d, c2.between_rows, c2.transverse, c3.vs_1d, c3.between_rows, c3.transverse);
+      report_split("8 rows, same split", m, h, c2, c3);
       INFO(m << " h = " << h);
-      CHECK(c2.between_rows <= 1e-12);
-      CHECK(c3.between_rows <= 1e-12);
-      CHECK(c2.transverse <= 1e-14);
-      CHECK(c3.transverse <= 1e-14);
-      CHECK(invalid(r2.counters) == 0);
-      CHECK(invalid(r3.counters) == 0);
+      check_y_uniform(c2, c3, r2.counters, r3.counters);
       // Every fit reached the requested order (no radius cap, no lowering).
       const std::int64_t n2 = static_cast<std::int64_t>(r2.particles.size()), n3 = static_cast<std::int64_t>(r3.particles.size());
       CHECK(r2.counters.order_used[order] == 4 * n2);
