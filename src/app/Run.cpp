@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "geometry/Threads.hpp"
 #include "io/output/AtomicFile.hpp"
 #include "io/output/Json.hpp"
 #include "io/output/Snapshot.hpp"
@@ -17,7 +18,6 @@
 #include "mol/SemiDiscretisation.hpp"
 #include "time/Arkode.hpp"
 #include "time/NativeStepper.hpp"
-#include "geometry/Threads.hpp"
 
 namespace lpm {
 namespace {
@@ -115,11 +115,12 @@ std::string image_kinds(const BoundaryKinds<D>& kinds) {
 }
 
 // images, neighbours, operators and the update from a stepper's ComponentSeconds.
+// The conservative form treats its ends itself: pass uses_images = false.
 template <int D>
-void add_components(LoopTotals& tot, const BoundaryKinds<D>& kinds, const ComponentSeconds& s,
+void add_components(LoopTotals& tot, const BoundaryKinds<D>& kinds, bool uses_images, const ComponentSeconds& s,
                     std::optional<SearchMethod> search, const std::string& operators, const std::string& update) {
   const std::string images = image_kinds<D>(kinds);
-  const bool imaged = !images.empty() && !operators.empty();  // the flux form treats its ends itself
+  const bool imaged = uses_images && !images.empty();
   tot.components.push_back({"images", imaged, imaged ? images : "none", s.images});
   tot.components.push_back({"neighbors", true, search ? search_method_name(*search) : "sorted positions", s.neighbors});
   tot.components.push_back({"operators", !operators.empty(), operators.empty() ? "none" : operators, s.operators});
@@ -204,10 +205,15 @@ std::size_t most_changed_particle(const Particles<D>& before, const Particles<D>
   return worst;
 }
 
+std::string particle_state(std::size_t i, std::int64_t id, double P, double V, double speed, std::span<const double> x) {
+  return fmt::format("particle {} (id {}) has P = {:.6g}, V = {:.6g}, |u| = {:.6g}, x = ({})", i, id, P, V, speed,
+                     fmt::join(x, ", "));
+}
+
 template <int D>
 std::string bad_particle_message(const Particles<D>& p, std::size_t i, long step, double t) {
-  return fmt::format("unstable at step {}, t = {:.9g}: particle {} (id {}) has P = {:.6g}, V = {:.6g}, |u| = {:.6g}, x = ({})",
-                     step, t, i, p.id[i], p.P[i], p.V[i], p.u[i].norm(), fmt::join(p.x[i].data(), p.x[i].data() + D, ", "));
+  return fmt::format("unstable at step {}, t = {:.9g}: {}", step, t,
+                     particle_state(i, p.id[i], p.P[i], p.V[i], p.u[i].norm(), {p.x[i].data(), D}));
 }
 
 // DIR/surface.csv for problems with a free surface: per recorded step the distance of the surface
@@ -349,7 +355,7 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
                                                                           : "one-sided WLS, order 1";
   const std::string update = conservative ? "flux form with a Lagrangian Riemann solver"
                                           : fmt::format("{} Strang-split sweeps per step", 2 * D - 1);
-  add_components<D>(tot, scene.boundary, stepper.seconds(), stepper.search_used(), operators, update);
+  add_components<D>(tot, scene.boundary, !conservative, stepper.seconds(), stepper.search_used(), operators, update);
   if (spec.geometry_alpha != 0) tot.components.push_back({"radial_source", true, "exact isentropic step (timed in update)", 0.0});
   JsonValue orders = JsonValue::array();
   for (auto q : c.order_used) orders.push_back(static_cast<std::int64_t>(q));
@@ -428,9 +434,8 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     if (!r.ok()) {
       tot.failure = fmt::format("ARKODE stopped at t = {:.9g} after {} steps: {} ({})", r.t, steps, r.message, r.flag_name);
       if (const auto& bad = sd.last_invalid())
-        tot.failure += fmt::format("; the last refused state had particle {} (id {}) at P = {:.6g}, V = {:.6g}, |u| = {:.6g}, x = ({})",
-                                   bad->index, bad->id, bad->P, bad->V, bad->speed,
-                                   fmt::join(bad->x.data(), bad->x.data() + D, ", "));
+        tot.failure += "; in the last refused state " +
+                       particle_state(bad->index, bad->id, bad->P, bad->V, bad->speed, {bad->x.data(), D});
       out.write(p, r.t, steps, out.dir() / "last_good.h5");  // y holds the last accepted state
       break;
     }
@@ -448,7 +453,7 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   tot.rejected_steps = st.attempts - st.steps;
   tot.timings = {{"integrator_and_rhs", tot.loop_seconds}};
   const ComponentSeconds& cs = sd.seconds();
-  add_components<D>(tot, scene.boundary, cs, sd.search_used(),
+  add_components<D>(tot, scene.boundary, true, cs, sd.search_used(),
                     fmt::format("WLS order {}{}{}", spec.scheme.order, spec.scheme.order >= 3 ? ", upwind-biased" : ", one-sided",
                                 spec.scheme.limited ? ", with the limiter's order 1 (and curvature) fits" : ""),
                     "right-hand side loop");
