@@ -103,6 +103,22 @@ void report(benchmark::State& state, std::size_t n, double wall, double base_rss
   state.counters["peak_bytes_per_particle"] = (status_bytes("VmHWM") - base_rss) / static_cast<double>(n);
 }
 
+// Wall seconds of the benchmark's native steps (prepare + step at 0.2 of the stable dt), after
+// one untimed step that sizes every buffer the timed steps reuse.
+template <int D>
+double timed_native_steps(benchmark::State& state, NativeStepper<D>& stepper, Particles<D>& p) {
+  stepper.prepare(p);
+  stepper.step(p, 0.2 * stepper.stable_dt(p, 1.0));
+  double wall = 0.0;
+  for (auto _ : state) {
+    const auto t0 = std::chrono::steady_clock::now();
+    stepper.prepare(p);
+    stepper.step(p, 0.2 * stepper.stable_dt(p, 1.0));
+    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  }
+  return wall;
+}
+
 template <int D>
 void BM_native(benchmark::State& state) {
   reset_peak();
@@ -112,16 +128,7 @@ void BM_native(benchmark::State& state) {
   NativeOptions opt;
   opt.method = method;
   NativeStepper<D> stepper(unit_periodic_box<D>(), periodic_kinds<D>(), {Polytropic{1.4}}, opt);
-  stepper.prepare(p);  // the first step sizes every buffer; timed steps reuse them
-  stepper.step(p, 0.2 * stepper.stable_dt(p, 1.0));
-  double wall = 0.0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    stepper.prepare(p);
-    stepper.step(p, 0.2 * stepper.stable_dt(p, 1.0));
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-  report(state, p.size(), wall, base);
+  report(state, p.size(), timed_native_steps(state, stepper, p), base);
   state.SetLabel(scheme_method_name(method));
 }
 
@@ -164,16 +171,7 @@ void BM_order(benchmark::State& state) {
   NativeOptions opt;
   opt.method = SchemeMethod::BeamWarmingLimited;
   NativeStepper<D> stepper(box, periodic_kinds<D>(), {Polytropic{1.4}}, opt);
-  stepper.prepare(p);
-  stepper.step(p, 0.2 * stepper.stable_dt(p, 1.0));
-  double wall = 0.0;
-  for (auto _ : state) {
-    const auto t0 = std::chrono::steady_clock::now();
-    stepper.prepare(p);
-    stepper.step(p, 0.2 * stepper.stable_dt(p, 1.0));
-    wall += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  }
-  report(state, p.size(), wall, status_bytes("VmRSS"));
+  report(state, p.size(), timed_native_steps(state, stepper, p), status_bytes("VmRSS"));
   state.counters.erase("peak_bytes_per_particle");
   static const char* names[] = {"lattice order", "shuffled", "shuffled + morton"};
   state.SetLabel(names[state.range(1)]);
