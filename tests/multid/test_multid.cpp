@@ -13,6 +13,7 @@
 
 #include <fmt/format.h>
 
+#include "../support/NativeSteps.hpp"
 #include "app/Run.hpp"
 #include "reference/ErrorNorms.hpp"
 #include "reference/Noh.hpp"
@@ -40,13 +41,7 @@ RunResult<D> run_to_end(const ProblemSpec& spec) {
   NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
   Particles<D>& p = scene.particles;
   const auto start = std::chrono::steady_clock::now();
-  double t = 0.0;
-  while (t < spec.time.end_time) {
-    stepper.prepare(p);
-    const double dt = std::min(stepper.stable_dt(p, spec.time.cfl), spec.time.end_time - t);
-    stepper.step(p, dt);
-    t += dt;
-  }
+  test::step_to(stepper, p, spec.time.end_time, spec.time.cfl);
   RunResult<D> r{p, stepper.counters(), 0.0};
   r.seconds_per_step = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count() /
                        static_cast<double>(std::max<std::int64_t>(1, r.counters.steps));
@@ -230,14 +225,7 @@ SplitRun<D> run_recording_dt(const ProblemSpec& spec) {
   NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, options);
   Particles<D>& p = scene.particles;
   std::vector<double> dts;
-  double t = 0.0;
-  while (t < spec.time.end_time) {
-    stepper.prepare(p);
-    const double dt = std::min(stepper.stable_dt(p, spec.time.cfl), spec.time.end_time - t);
-    stepper.step(p, dt);
-    dts.push_back(dt);
-    t += dt;
-  }
+  test::step_to(stepper, p, spec.time.end_time, spec.time.cfl, [&](const Particles<D>&, double dt, double) { dts.push_back(dt); });
   return SplitRun<D>{p, stepper.counters(), dts, options.alternate_sweeps};
 }
 

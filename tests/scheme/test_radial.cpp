@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "../support/NativeSteps.hpp"
 #include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
@@ -362,12 +363,7 @@ SurfaceHistory disk_history(int n) {
   const std::size_t s = p.size() - 1;  // particles keep their order in 1D: the last is the surface
   const double r0 = p.x[s][0];
   SurfaceHistory h;
-  double t = 0.0;
-  while (t < spec.time.end_time) {
-    stepper.prepare(p);
-    const double dt = std::min(stepper.stable_dt(p, spec.time.cfl), spec.time.end_time - t);
-    stepper.step(p, dt);
-    t += dt;
+  test::step_to(stepper, p, spec.time.end_time, spec.time.cfl, [&](const Particles<1>&, double, double) {
     for (std::size_t i = 0; i < p.size(); ++i) {
       if (!is_valid_state(spec.fluids[0].eos, p.P[i], p.V[i]) || !std::isfinite(p.u[i][0])) ++h.invalid;
       if (p.x[i][0] > p.x[s][0]) ++h.invalid;  // a particle overtook the surface
@@ -376,7 +372,7 @@ SurfaceHistory disk_history(int n) {
     h.u_max = std::max(h.u_max, p.u[s][0]);
     h.moved_max = std::max(h.moved_max, p.x[s][0] - r0);
     h.P_surface = std::max(h.P_surface, std::abs(p.P[s]));
-  }
+  });
   h.invalid += stepper.counters().lowered_to_first_order + stepper.counters().kept_old_state;
   return h;
 }

@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "../support/NativeSteps.hpp"
 #include "app/Run.hpp"
 #include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
@@ -174,13 +175,7 @@ TEST_CASE("Conservative form: expansion into vacuum reaches 2 c0 t / (gamma - 1)
     Scene<1> scene = build_scene<1>(spec);
     NativeStepper<1> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
     Particles<1>& p = scene.particles;
-    double t = 0.0;
-    while (t < spec.time.end_time) {
-      stepper.prepare(p);
-      const double dt = std::min(stepper.stable_dt(p, 0.5), spec.time.end_time - t);
-      stepper.step(p, dt);
-      t += dt;
-    }
+    test::step_to(stepper, p, spec.time.end_time, 0.5);
     double front = -1e300;
     for (const auto& x : p.x) front = std::max(front, x[0]);
     const double lag = exact - front;
