@@ -51,10 +51,12 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
   // Vacuum beyond a free surface is in none of the references: the exact solutions and the grid
   // solver (whose transmissive side is fluid continuing beyond the box) assume fluid or a wall
   // beyond every side (a 1D expansion into vacuum got exact_uniform before this check).
+  // Noh's exact solution has inflow at the outer sides; vacuum there instead cannot be felt by
+  // its cold gas (P = 1e-6, sound speed 1.3e-3) beyond a particle layer or two by t = 0.6.
   bool free_side = false;
   for (int k = 0; k < spec.dimension; ++k)
     for (BoundaryKind b : spec.boundary[k]) free_side = free_side || b == BoundaryKind::FreeSurface;
-  if (free_side) {
+  if (free_side && !(spec.fluids.size() == 1 && spec.fluids[0].initial.kind == "noh")) {
     if (want == "auto") return std::nullopt;
     throw ConfigError(fmt::format("{}: reference.kind: \"{}\" is not available with a free surface", spec.path, want));
   }

@@ -20,8 +20,8 @@ NativeStepper<D>::NativeStepper(const Box<D>& box, const BoundaryKinds<D>& bound
   if (options_.geometry_alpha != 0 && (D != 1 || options_.geometry_alpha < 0 || options_.geometry_alpha > 2 ||
                                        box_.lo[0] < 0.0 || box_.periodic[0]))
     throw std::invalid_argument("radial geometry needs D = 1, alpha 1 or 2, a non-periodic box and lo >= 0");
-  if (options_.conservative && (D != 1 || options_.geometry_alpha != 0))
-    throw std::invalid_argument("the conservative form is planar 1D only");
+  if (options_.conservative && options_.geometry_alpha != 0)
+    throw std::invalid_argument("the conservative form is planar only");
 }
 
 template <int D>
@@ -54,7 +54,7 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     h_[i] = options_.geometry_alpha == 0 ? std::pow(mV, 1.0 / D) : radial_spacing(options_.geometry_alpha, mV, p.x[i][0]);
     h_max = std::max(h_max, h_[i]);
   }
-  if (options_.conservative) {
+  if (options_.conservative && D == 1) {
     // The flux form needs no neighbours or operators: only the smallest gap for the time step.
     const ScopedSeconds timed(seconds_.neighbors);
     sorted_x_.resize(p.size());
@@ -71,7 +71,25 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     if (box_.periodic[k]) radius = std::min(radius, 0.499 * (box_.hi[k] - box_.lo[k]));
   if (has_images_) {
     const ScopedSeconds timed(seconds_.images);
-    build_images<D>(p, box_, boundary_, radius, images_);
+    if (options_.conservative) {
+      // The pairwise flux form takes the wall mirrors and the surface particles, not the ghosts;
+      // it closes outflow and free sides itself (scheme/PairwiseFlux.hpp).
+      BoundaryKinds<D> kinds = boundary_;
+      for (auto& sides : kinds)
+        for (BoundaryKind& k : sides)
+          if (k == BoundaryKind::Outflow) k = BoundaryKind::Periodic;
+      build_images<D>(p, box_, kinds, radius, images_);
+      const auto mirrors = static_cast<std::size_t>(
+          std::find_if(images_.kind.begin(), images_.kind.end(), [](ImageKind k) { return k != ImageKind::Mirror; }) -
+          images_.kind.begin());
+      images_.x.resize(mirrors);
+      images_.source.resize(mirrors);
+      images_.kind.resize(mirrors);
+      images_.reflected.resize(mirrors);
+      images_.velocity_offsets.resize(mirrors + 1);
+    } else {
+      build_images<D>(p, box_, boundary_, radius, images_);
+    }
     source_positions<D>(p.x, images_, sources_);
   } else {
     sources_.assign(p.x.begin(), p.x.end());
@@ -91,6 +109,7 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   }
   l_min_ = l_min;
   seconds_.neighbors += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_neighbors).count();
+  if (options_.conservative) return;
 
   const ScopedSeconds timed(seconds_.operators);
   const int order = spatial_order(options_.method);
@@ -165,6 +184,18 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
       ++counters_.steps;
       return;
     }
+  } else if (options_.conservative) {
+    const ConservativeOrder order = options_.method == SchemeMethod::Upwind ? ConservativeOrder::First
+                                    : options_.method == SchemeMethod::BeamWarmingLimited ? ConservativeOrder::Limited
+                                                                                           : ConservativeOrder::BeamWarming;
+    const PairwiseOptions o{order, options_.limiter, options_.support, options_.vacuum_pressure};
+    const ConservativeCounters c = pairwise_flux_step<D>(p, materials_, box_, boundary_, images_, o, neighbors_, h_, dt,
+                                                         pairwise_scratch_);
+    counters_.lowered_to_first_order += c.lowered_to_first_order;
+    counters_.kept_old_state += c.kept_old_state;
+    counters_.sweeps += order == ConservativeOrder::First ? 1 : 2;
+    ++counters_.steps;
+    return;
   }
   const bool radial = options_.geometry_alpha != 0;
   if (radial) radial_source(p, 0.5 * dt);

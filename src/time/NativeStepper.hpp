@@ -17,6 +17,7 @@
 #include "neighbors/NeighborSearch.hpp"
 #include "particles/Particles.hpp"
 #include "scheme/Conservative1D.hpp"
+#include "scheme/PairwiseFlux.hpp"
 #include "scheme/Sweep.hpp"
 #include "wls/Operators.hpp"
 
@@ -32,7 +33,7 @@ struct NativeOptions {
   bool alternate_sweeps = true;
   double vacuum_pressure = 0.0;  // pressure of free-surface ghosts
   int geometry_alpha = 0;        // 0 planar, 1 cylindrical, 2 spherical (D = 1 only)
-  bool conservative = false;     // D = 1: the flux form of scheme/Conservative1D.hpp instead of sweeps
+  bool conservative = false;     // flux form instead of sweeps: scheme/Conservative1D.hpp (1D), PairwiseFlux.hpp (2D, 3D)
 };
 
 struct StepCounters {
@@ -86,6 +87,7 @@ class NativeStepper {
   OperatorBuildScratch<D> build_scratch_;
   SweepScratch scratch_;
   ConservativeScratch conservative_scratch_;
+  PairwiseScratch<D> pairwise_scratch_;
   BoundaryImages<D> images_;
   NeighborSearch<D> search_;  // keeps its cell lists / tree buffers between steps
   NeighborList neighbors_;

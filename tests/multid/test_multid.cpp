@@ -449,14 +449,135 @@ TEST_CASE("Gresho vortex: runs without invalid states (error does not converge)"
   }
 }
 
-// (c) Sod in 2D/3D and (d) Noh, Sedov have no run tests: with the particle form every run measured
-// fails, so there is nothing yet that holds to test (numbers in the issue report):
-// - Sod 2D along x (problems/sod_2d.toml): the time step collapses (two particles meet) at
-//   t = 0.085 (h = 0.005, equal mass) and t = 0.017 (h = 0.01, equal_mass = false); in 1D the same
-//   scheme runs (equal mass) and fails with equal_mass = false at t = 0.021. The right lattice
-//   (sqrt(8) h) does not line up with the left one, and the interface particles get transverse
-//   kicks. Sod 3D (nested lattices, 2 h): collapses at t = 0.043 (h = 0.04), 0.056 (h = 0.02).
-// - Noh 2D: collapses at t = h / sqrt(2), when the particle nearest the origin meets its mirror
-//   images there (P = 1e-6: nothing decelerates it).
-// - Sedov 2D (h = 0.08, deposit radius 0.1): completes, with 1940 particle updates lowered to first
-//   order and L1 of density 0.57.
+// (c) Shocks in 2D/3D: the conservative (pairwise flux) form, scheme/PairwiseFlux.hpp. With the
+// particle form every run measured failed: Sod 2D's time step collapses (t = 0.085 at h = 0.005,
+// equal masses; t = 0.017 at h = 0.01 on one lattice), Sod 3D at t = 0.043, Noh at t = h / sqrt(2);
+// Sedov completes with L1(rho) 0.57.
+
+namespace {
+
+template <int D>
+struct Totals {
+  double volume = 0.0, energy = 0.0;
+  Vec<D> momentum = Vec<D>::Zero();
+};
+
+template <int D>
+Totals<D> totals(const ProblemSpec& spec, const Scene<D>& scene, const Particles<D>& p) {
+  Totals<D> t;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const Eos& eos = scene.materials[p.material[i]];
+    t.volume += p.m[i] * p.V[i];
+    t.momentum += p.m[i] * p.u[i];
+    t.energy += p.m[i] * (internal_energy(eos, p.P[i], p.V[i]) + 0.5 * p.u[i].squaredNorm());
+  }
+  (void)spec;
+  return t;
+}
+
+// Largest change of P, V and u of any particle from the initial (uniform) state after `steps` steps.
+template <int D>
+double uniform_drift(const ProblemSpec& spec, int steps) {
+  Scene<D> scene = build_scene<D>(spec);
+  NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
+  Particles<D>& p = scene.particles;
+  const Particles<D> start = p;
+  for (int s = 0; s < steps; ++s) {
+    stepper.prepare(p);
+    stepper.step(p, stepper.stable_dt(p, 0.5));
+  }
+  double drift = 0.0;
+  for (std::size_t i = 0; i < p.size(); ++i)
+    drift = std::max({drift, std::abs(p.P[i] / start.P[i] - 1.0), std::abs(p.V[i] / start.V[i] - 1.0),
+                      (p.u[i] - start.u[i]).norm()});
+  return drift;
+}
+
+// Orders between consecutive errors of a halving sequence.
+std::vector<double> orders(const std::vector<double>& e) {
+  std::vector<double> q;
+  for (std::size_t k = 1; k < e.size(); ++k) q.push_back(std::log2(e[k - 1] / e[k]));
+  return q;
+}
+
+template <int D>
+std::vector<double> density_errors(const std::string& file, const std::vector<double>& spacings,
+                                   const std::vector<std::string>& extra = {}) {
+  std::vector<double> e;
+  for (double h : spacings) {
+    std::vector<std::string> o = extra;
+    o.push_back(fmt::format("particles.spacing={}", h));
+    const ProblemSpec spec = problem(file, o);
+    const RunResult<D> r = run_to_end<D>(spec);
+    CHECK(invalid(r.counters) == 0);
+    e.push_back(l1_density<D>(spec, r.particles));
+    std::printf("%s h = %.4f: N = %zu, L1(rho) = %.4e, %.4f s/step, %lld steps\n", file.c_str(), h,
+                r.particles.size(), e.back(), r.seconds_per_step, static_cast<long long>(r.counters.steps));
+  }
+  return e;
+}
+
+}  // namespace
+
+TEST_CASE("Pairwise flux form: uniform states stay uniform at walls and when translating", "[multid][conservative]") {
+  // A square lattice that fits the box, mirrored across walls, continues the lattice, so every
+  // particle's faces close: at rest the state holds to round-off (measured 4e-16 after 20 steps).
+  // (In the 0.866-high box of uniform_2d.toml the rows do not fit and u drifts to 0.24, 1e-3 c.)
+  const ProblemSpec walls = problem("uniform_2d.toml", {"scheme.form=conservative", "boundary.x=wall", "boundary.y=wall",
+                                                        "particles.lattice=square", "scheme.method=beam_warming_limited",
+                                                        "domain.hi=[1.0, 0.9]", "fluid.0.geometry.hi=[1.0, 0.9]"});
+  CHECK(uniform_drift<2>(walls, 20) < 1e-12);
+  const ProblemSpec walls3 = problem("uniform_3d.toml", {"scheme.form=conservative", "boundary.x=wall", "boundary.y=wall",
+                                                         "boundary.z=wall", "scheme.method=beam_warming_limited"});
+  CHECK(uniform_drift<3>(walls3, 5) < 1e-12);
+  // Periodic hexagonal lattice moving at (30, 10) (c = 205): faces close, fluxes are Galilean.
+  const ProblemSpec moving = problem("uniform_2d.toml", {"scheme.form=conservative", "scheme.method=beam_warming_limited",
+                                                         "fluid.0.initial.velocity=[30.0, 10.0]"});
+  CHECK(uniform_drift<2>(moving, 20) < 1e-12);
+}
+
+TEST_CASE("Pairwise flux form conserves volume, momentum and energy to round-off", "[multid][conservative]") {
+  // Periodic Yee vortex (its rotation shears the lattice): every exchange is antisymmetric, so the totals
+  // change only by round-off (measured relative 1e-16 .. 1e-15 after 30 steps).
+  for (const char* method : {"upwind", "beam_warming_limited"}) {
+    const ProblemSpec spec = problem("yee_vortex_2d.toml", {"scheme.form=conservative", fmt::format("scheme.method={}", method),
+                                                            "particles.spacing=0.5"});
+    Scene<2> scene = build_scene<2>(spec);
+    NativeStepper<2> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
+    Particles<2>& p = scene.particles;
+    const Totals<2> before = totals<2>(spec, scene, p);
+    for (int s = 0; s < 30; ++s) {
+      stepper.prepare(p);
+      stepper.step(p, stepper.stable_dt(p, 0.5));
+    }
+    const Totals<2> after = totals<2>(spec, scene, p);
+    INFO(method);
+    CHECK(std::abs(after.volume / before.volume - 1.0) < 1e-13);
+    CHECK(std::abs(after.energy / before.energy - 1.0) < 1e-13);
+    CHECK((after.momentum - before.momentum).norm() / before.momentum.norm() < 1e-13);
+    CHECK(invalid(stepper.counters()) == 0);
+  }
+}
+
+TEST_CASE("Pairwise flux form: second order on a smooth 2D wave", "[multid][conservative]") {
+  // Linear sound wave along x in a periodic 2D box, t = 0.5, L1 of density against the exact
+  // wave. Measured (limited, CFL 0.5): 1.01e-8, 2.82e-9, 7.23e-10 (orders 1.84, 1.97); unlimited
+  // at CFL 0.25: 1.5e-8, 3.8e-9 (1.98). Unlimited at CFL 0.5 grows unstable by h = 0.00625 (see README).
+  std::vector<double> e;
+  for (double h : {0.025, 0.0125}) {
+    const ProblemSpec spec = problem("sound_wave_2d.toml", {"scheme.form=conservative", "scheme.method=beam_warming_limited",
+                                                            fmt::format("particles.spacing={}", h)});
+    const RunResult<2> r = run_to_end<2>(spec);
+    e.push_back(l1_density<2>(spec, r.particles));
+  }
+  std::printf("conservative sound wave 2D: %.3e %.3e, order %.2f\n", e[0], e[1], std::log2(e[0] / e[1]));
+  CHECK(std::log2(e[0] / e[1]) >= 1.7);
+}
+
+TEST_CASE("Sod 2D along x, conservative form: L1 of density falls at the 1D rate", "[multid][conservative]") {
+  // 1D (tests/lp1d, conservative limited BW, same spacing): 4.37e-3 at h = 0.005, order 0.88.
+  const std::vector<double> e = density_errors<2>("sod_2d.toml", {0.01, 0.005});
+  CHECK(orders(e)[0] >= 0.8);
+  CHECK(e[1] < 5e-3);
+}
+

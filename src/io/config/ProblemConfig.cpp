@@ -370,10 +370,9 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
       sch.choice("volume_update", {"characteristic", "mass"}, "characteristic",
                  "How V advances: the paper's characteristic (isentropic) form, or mass conservation V_t = V u_x.");
   p.scheme.form = sch.choice("form", {"particle", "conservative"}, "particle",
-                             "particle: the LP scheme of METHOD.md (WLS derivatives, sweeps); conservative (planar 1D): "
-                             "the same upwind scheme in flux form between consecutive particles, for shocks.");
+                             "particle: the LP scheme of METHOD.md (WLS derivatives, sweeps); conservative (planar): "
+                             "flux form between consecutive particles (1D) or neighbouring pairs (2D, 3D), for shocks.");
   if (p.scheme.form == "conservative") {
-    sch.require(dim == 1, "form", "\"conservative\" is implemented in 1D only");
     sch.require(p.geometry_alpha == 0, "form", "\"conservative\" is planar only (domain.geometry = \"planar\")");
   }
   p.scheme.neighbor_search = sch.choice("neighbor_search", neighbor_search_names(), "automatic", "Neighbour search structure.");

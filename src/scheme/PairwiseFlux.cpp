@@ -1,0 +1,357 @@
+#include "scheme/PairwiseFlux.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <variant>
+
+#include <Eigen/LU>
+
+#include "geometry/Threads.hpp"
+
+namespace lpm {
+
+namespace {
+
+// Wendland C2 of q = r / R: smooth, zero from q = 1 on.
+double wendland(double q) {
+  if (q >= 1.0) return 0.0;
+  const double a = 1.0 - q;
+  return a * a * a * a * (1.0 + 4.0 * q);
+}
+
+bool valid(const Eos& eos, const FaceState& s) { return is_valid_state(eos, s.P, s.V) && std::isfinite(s.u); }
+
+template <int D>
+class Faces {
+ public:
+  using Matrix = Eigen::Matrix<double, D, D>;
+
+  Faces(const Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box, const BoundaryKinds<D>& boundary,
+        const BoundaryImages<D>& mirrors, const PairwiseOptions& o, PairwiseScratch<D>& s)
+      : p_(p), materials_(materials), box_(box), boundary_(boundary), mirrors_(mirrors), o_(o), s_(s) {}
+
+  // Rates of volume, momentum and total energy of every particle at p's current state (mirrors
+  // at s.mirror_x).
+  void rates(ConservativeOrder q) {
+    const std::int64_t n = static_cast<std::int64_t>(p_.size());
+    s_.E_inv.resize(n);
+    s_.grad_V.resize(n);
+    s_.grad_P.resize(n);
+    s_.grad_u.resize(n);
+    s_.rate_vol.resize(n);
+    s_.rate_mom.resize(n);
+    s_.rate_E.resize(n);
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n; ++i) fit(static_cast<std::size_t>(i), q != ConservativeOrder::First);
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n; ++i) gather(static_cast<std::size_t>(i), q);
+  }
+
+ private:
+  // A particle or a mirror (index n + k: mirror k, its source's state reflected).
+  struct Site {
+    Vec<D> x, u;
+    double V, P, vol, h;
+    const Eos* eos;
+  };
+  bool is_mirror(std::size_t j) const { return j >= p_.size(); }
+  // Negates the components of axes the mirror was reflected across.
+  Vec<D> reflect(std::size_t j, Vec<D> v) const {
+    if (!is_mirror(j)) return v;
+    const std::uint8_t bits = mirrors_.reflected[j - p_.size()];
+    for (int k = 0; k < D; ++k)
+      if (bits & (1u << k)) v[k] = -v[k];
+    return v;
+  }
+  Matrix reflect_matrix(std::size_t j, Matrix m) const {
+    if (!is_mirror(j)) return m;
+    const std::uint8_t bits = mirrors_.reflected[j - p_.size()];
+    for (int k = 0; k < D; ++k)
+      if (bits & (1u << k)) {
+        m.row(k) *= -1.0;
+        m.col(k) *= -1.0;
+      }
+    return m;
+  }
+  std::size_t source(std::size_t j) const { return is_mirror(j) ? mirrors_.source[j - p_.size()] : j; }
+  Site site(std::size_t j) const {
+    const std::size_t i = source(j);
+    return {is_mirror(j) ? s_.mirror_x[j - p_.size()] : p_.x[i], reflect(j, p_.u[i]), p_.V[i], p_.P[i],
+            p_.m[i] * p_.V[i], s_.h[i], &materials_[p_.material[i]]};
+  }
+  double weight(const Site& a, const Site& b, const Vec<D>& d) const {
+    return wendland(d.norm() / (0.5 * o_.support * (a.h + b.h)));
+  }
+
+  // E_i^-1 and, for second order, the WLS gradients of V, u and P.
+  void fit(std::size_t i, bool gradients) {
+    const Site a = site(i);
+    Matrix E = Matrix::Zero();
+    Vec<D> gV = Vec<D>::Zero(), gP = Vec<D>::Zero();
+    Matrix gu = Matrix::Zero();
+    for (Index jj : s_.pairs.of(i)) {
+      const Site b = site(static_cast<std::size_t>(jj));
+      const Vec<D> d = box_.displacement(a.x, b.x);
+      const double w = weight(a, b, d);
+      E += w * d * d.transpose();
+      gV += w * (b.V - a.V) * d;
+      gP += w * (b.P - a.P) * d;
+      gu += w * (b.u - a.u) * d.transpose();
+    }
+    // A fit needs neighbours in D independent directions; without them the particle has no
+    // faces of its own (its neighbours' fits still give it faces) and zero slopes.
+    const double scale = E.trace() / D;
+    Matrix inv = Matrix::Zero();
+    if (scale > 0.0 && E.determinant() > 1e-10 * std::pow(scale, D)) inv = E.inverse();
+    s_.E_inv[i] = inv;
+    if (!gradients) inv.setZero();
+    s_.grad_V[i] = inv * gV;
+    s_.grad_P[i] = inv * gP;
+    s_.grad_u[i] = gu * inv;
+  }
+
+  // The face state of site j towards its partner at displacement d (normal n towards the
+  // partner); `jump` is the partner's state minus j's along n. Slopes are limited along the
+  // pair in j's characteristic variables.
+  FaceState reconstruct(std::size_t j, const Site& a, const Vec<D>& d, const Vec<D>& n, const FaceState& jump,
+                        ConservativeOrder q) const {
+    const FaceState w{a.V, a.u.dot(n), a.P};
+    const std::size_t i = source(j);
+    const std::array<double, 3> ahead{jump.V, jump.u, jump.P};
+    const std::array<double, 3> grad{reflect(j, s_.grad_V[i]).dot(d), (reflect_matrix(j, s_.grad_u[i]) * d).dot(n),
+                                     reflect(j, s_.grad_P[i]).dot(d)};
+    std::array<double, 3> behind;
+    for (int k = 0; k < 3; ++k) behind[k] = 2.0 * grad[k] - ahead[k];
+    const double K = bulk_modulus_K(*a.eos, w.P, w.V), Z = std::sqrt(K);
+    auto characteristics = [&](const std::array<double, 3>& v) {
+      return std::array<double, 3>{v[2] + K * v[0], v[2] + Z * v[1], v[2] - Z * v[1]};
+    };
+    const std::array<double, 3> lo = characteristics(behind), hi = characteristics(ahead);
+    std::array<double, 3> c;
+    if (q == ConservativeOrder::BeamWarming) {
+      c = {0.5 * (lo[0] + hi[0]), lo[1], hi[2]};  // each wave's upwind difference
+    } else {
+      for (int k = 0; k < 3; ++k) c[k] = limited_slope(o_.limiter, lo[k], hi[k]);
+    }
+    const double dP = 0.5 * (c[1] + c[2]);
+    const FaceState f{w.V + 0.5 * (c[0] - dP) / K, w.u + 0.5 * (c[1] - c[2]) / (2.0 * Z), w.P + 0.5 * dP};
+    return valid(*a.eos, f) ? f : w;
+  }
+
+  struct Face {
+    Vec<D> A;       // area vector from lo to hi
+    double area;    // |A|
+    Vec<D> n;       // A / |A|
+    FaceFlux flux;  // velocities along n
+  };
+
+  // The face between lo < hi (hi may be a mirror), computed from (lo, hi) alone so that both
+  // particles get bit-identical values and the exchanges cancel exactly.
+  bool face(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f) const {
+    const Site a = site(lo), b = site(hi);
+    const Vec<D> d = box_.displacement(a.x, b.x);
+    const double w = weight(a, b, d);
+    if (w == 0.0) return false;
+    f.A = w * (a.vol * (s_.E_inv[lo] * d) + b.vol * (reflect_matrix(hi, s_.E_inv[source(hi)]) * d));
+    f.area = f.A.norm();
+    if (!(f.area > 0.0)) return false;
+    f.n = f.A / f.area;
+    FaceState left{a.V, a.u.dot(f.n), a.P}, right{b.V, b.u.dot(f.n), b.P};
+    if (q != ConservativeOrder::First) {
+      const FaceState jump{right.V - left.V, right.u - left.u, right.P - left.P};
+      const FaceState l = reconstruct(lo, a, d, f.n, jump, q);
+      // hi looks back along -n: its velocities change sign there and back.
+      const FaceState r = reconstruct(hi, b, -d, -f.n, {-jump.V, jump.u, -jump.P}, q);
+      left = l;
+      right = {r.V, -r.u, r.P};
+    }
+    f.flux = lagrangian_riemann(left, *a.eos, right, *b.eos);
+    return true;
+  }
+
+  // Whether particle i lies within two radii of an outflow side (its open face reaches that
+  // far: a face uses both particles' fits).
+  bool near_outflow(std::size_t i) const {
+    const double reach = 2.0 * o_.support * s_.h[i];
+    for (int k = 0; k < D; ++k) {
+      if (box_.periodic[k]) continue;
+      for (int side = 0; side < 2; ++side) {
+        const double distance = side == 0 ? p_.x[i][k] - box_.lo[k] : box_.hi[k] - p_.x[i][k];
+        if (boundary_[k][side] == BoundaryKind::Outflow && distance < reach) return true;
+      }
+    }
+    return false;
+  }
+
+  void gather(std::size_t i, ConservativeOrder q) {
+    double vol = 0.0, E = 0.0;
+    Vec<D> mom = Vec<D>::Zero(), open = Vec<D>::Zero();
+    Face f;
+    for (Index jj : s_.pairs.of(i)) {
+      const std::size_t j = static_cast<std::size_t>(jj);
+      const bool is_lo = i < j;  // a mirror is always hi
+      if (!face(is_lo ? i : j, is_lo ? j : i, q, f)) continue;
+      if (is_lo) {
+        vol += f.area * f.flux.u_left;
+        mom -= f.area * f.flux.P * f.n;
+        E -= f.area * f.flux.P * f.flux.u_left;
+        open -= f.A;
+      } else {
+        vol -= f.area * f.flux.u_right;
+        mom += f.area * f.flux.P * f.n;
+        E += f.area * f.flux.P * f.flux.u_right;
+        open += f.A;
+      }
+    }
+    // The open face moves with the particle, so a uniform translation changes no volume. Its
+    // pressure is the particle's own at outflow sides, the vacuum pressure with free surfaces.
+    const bool own = near_outflow(i);
+    if (own || s_.near_surface[i]) {
+      const double moving = open.dot(p_.u[i]);
+      const double P_open = own ? p_.P[i] : o_.vacuum_pressure;
+      vol += moving;
+      mom -= P_open * open;
+      E -= P_open * moving;
+    }
+    s_.rate_vol[i] = vol;
+    s_.rate_mom[i] = mom;
+    s_.rate_E[i] = E;
+  }
+
+  const Particles<D>& p_;
+  const std::vector<Eos>& materials_;
+  const Box<D>& box_;
+  const BoundaryKinds<D>& boundary_;
+  const BoundaryImages<D>& mirrors_;
+  const PairwiseOptions& o_;
+  PairwiseScratch<D>& s_;
+};
+
+// One forward-Euler stage from the start state (V0, u0, P0) with the rates in s; with
+// `average` the result is averaged with the step's start in the conserved variables (the
+// second SSP-RK2 stage). Returns the number of invalid particles (left as computed).
+template <int D>
+std::int64_t apply(Particles<D>& p, const std::vector<Eos>& materials, const PairwiseScratch<D>& s, double dt,
+                   bool average) {
+  std::int64_t invalid = 0;
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for reduction(+ : invalid) schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const Eos& eos = materials[p.material[i]];
+    const double f = dt / p.m[i];
+    double V = s.V1[i] + f * s.rate_vol[i];
+    Vec<D> u = s.u1[i] + f * s.rate_mom[i];
+    double E = internal_energy(eos, s.P1[i], s.V1[i]) + 0.5 * s.u1[i].squaredNorm() + f * s.rate_E[i];
+    if (average) {
+      V = 0.5 * (V + s.V0[i]);
+      u = 0.5 * (u + s.u0[i]);
+      E = 0.5 * (E + internal_energy(eos, s.P0[i], s.V0[i]) + 0.5 * s.u0[i].squaredNorm());
+    }
+    p.V[i] = V;
+    p.u[i] = u;
+    p.P[i] = pressure_from_internal_energy(eos, E - 0.5 * u.squaredNorm(), V);
+    if (!(is_valid_state(eos, p.P[i], V) && u.allFinite())) ++invalid;
+  }
+  return invalid;
+}
+
+}  // namespace
+
+template <int D>
+ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
+                                        const BoundaryKinds<D>& boundary, const BoundaryImages<D>& mirrors,
+                                        const PairwiseOptions& o, const NeighborList& candidates,
+                                        std::span<const double> h, double dt, PairwiseScratch<D>& s) {
+  ConservativeCounters counters;
+  const std::size_t n = p.size();
+  if (n == 0) return counters;
+  s.h.assign(h.begin(), h.end());
+  // Pairs within R_ij at the start; the stage reuses them (its particles moved by less than a
+  // spacing, and the weight vanishes smoothly at R_ij).
+  s.pairs.offsets.assign(1, 0);
+  s.pairs.indices.clear();
+  s.mirror_x = mirrors.x;
+  auto position = [&](Index j) -> const Vec<D>& { return j < static_cast<Index>(n) ? p.x[j] : s.mirror_x[j - n]; };
+  auto spacing = [&](Index j) { return s.h[j < static_cast<Index>(n) ? j : mirrors.source[j - n]]; };
+  for (std::size_t i = 0; i < n; ++i) {
+    for (Index j : candidates.of(i)) {
+      const double R = 0.5 * o.support * (s.h[i] + spacing(j));
+      if (box.displacement(p.x[i], position(j)).squaredNorm() < R * R) s.pairs.indices.push_back(j);
+    }
+    s.pairs.offsets.push_back(static_cast<Index>(s.pairs.indices.size()));
+  }
+  // Surface particles and those up to two pairs away: their open faces reach that far.
+  s.near_surface.assign(n, 0);
+  for (Index i : mirrors.surface) s.near_surface[i] = 1;
+  for (std::uint8_t hop = 1; hop <= 2; ++hop)
+    for (std::size_t i = 0; i < n; ++i)
+      if (s.near_surface[i] == hop)
+        for (Index j : s.pairs.of(i))
+          if (j < static_cast<Index>(n) && s.near_surface[j] == 0) s.near_surface[j] = hop + 1;
+  s.x0 = p.x;
+  s.u0 = p.u;
+  s.V0 = p.V;
+  s.P0 = p.P;
+  Faces<D> faces(p, materials, box, boundary, mirrors, o, s);
+
+  // One stage from the current state of p; a stage with invalid particles is redone at first
+  // order, and particles still invalid keep the stage's start state.
+  auto stage = [&](bool average) {
+    s.x1 = p.x;
+    s.u1 = p.u;
+    s.V1 = p.V;
+    s.P1 = p.P;
+    faces.rates(o.order);
+    std::int64_t invalid = apply(p, materials, s, dt, average);
+    if (invalid > 0 && o.order != ConservativeOrder::First) {
+      counters.lowered_to_first_order += invalid;
+      p.u = s.u1;
+      p.V = s.V1;
+      p.P = s.P1;
+      faces.rates(ConservativeOrder::First);
+      invalid = apply(p, materials, s, dt, average);
+    }
+    if (invalid > 0) {
+      for (std::size_t i = 0; i < n; ++i) {
+        if (is_valid_state(materials[p.material[i]], p.P[i], p.V[i]) && p.u[i].allFinite()) continue;
+        ++counters.kept_old_state;
+        p.V[i] = s.V1[i];
+        p.u[i] = s.u1[i];
+        p.P[i] = s.P1[i];
+      }
+    }
+  };
+
+  stage(false);
+  if (o.order == ConservativeOrder::First) {
+    for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * (s.u0[i] + p.u[i]));
+    return counters;
+  }
+  // SSP-RK2: the stage at x0 + dt u0, then the average; positions x0 + dt (u0 + u1) / 2.
+  for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.u0[i]);
+  // Mirrors follow their sources: x_mirror = c + R x_source with R the reflection.
+  for (std::size_t k = 0; k < mirrors.size(); ++k) {
+    Vec<D> dx = dt * s.u0[mirrors.source[k]];
+    for (int a = 0; a < D; ++a)
+      if (mirrors.reflected[k] & (1u << a)) dx[a] = -dx[a];
+    s.mirror_x[k] += dx;
+  }
+  stage(true);
+  for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * (s.u0[i] + s.u1[i]));
+  return counters;
+}
+
+template ConservativeCounters pairwise_flux_step<1>(Particles<1>&, const std::vector<Eos>&, const Box<1>&,
+                                                    const BoundaryKinds<1>&, const BoundaryImages<1>&,
+                                                    const PairwiseOptions&, const NeighborList&,
+                                                    std::span<const double>, double, PairwiseScratch<1>&);
+template ConservativeCounters pairwise_flux_step<2>(Particles<2>&, const std::vector<Eos>&, const Box<2>&,
+                                                    const BoundaryKinds<2>&, const BoundaryImages<2>&,
+                                                    const PairwiseOptions&, const NeighborList&,
+                                                    std::span<const double>, double, PairwiseScratch<2>&);
+template ConservativeCounters pairwise_flux_step<3>(Particles<3>&, const std::vector<Eos>&, const Box<3>&,
+                                                    const BoundaryKinds<3>&, const BoundaryImages<3>&,
+                                                    const PairwiseOptions&, const NeighborList&,
+                                                    std::span<const double>, double, PairwiseScratch<3>&);
+
+}  // namespace lpm

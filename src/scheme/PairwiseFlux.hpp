@@ -1,0 +1,102 @@
+#pragma once
+// The conservative form of the LP scheme in 2D and 3D: fluxes between pairs of neighbouring
+// particles, for flows with shocks (the multi-D counterpart of scheme/Conservative1D.hpp).
+//
+// Why: the particle form does not conserve mass, momentum and energy across a shock (see
+// Conservative1D.hpp), and in 2D it collapses on Sod and Noh: particles of one row overtake
+// behind the shock. Here every particle is a Lagrangian cell of fixed mass m and volume m V,
+// and each pair (i, j) of neighbours exchanges volume, momentum and energy through an
+// effective face whose area vector is antisymmetric, A_ij = -A_ji, so the exchanges cancel in
+// the sums.
+//
+// Faces from the WLS gradient (as in Hopkins' meshless finite mass method, MNRAS 450, 2015):
+// the first-order central WLS fit of particle i over its neighbours with weights w_ij gives
+//   grad f_i = E_i^-1 sum_j w_ij d_ij (f_j - f_i),   E_i = sum_j w_ij d_ij d_ij^T,  d_ij = x_j - x_i,
+// and the face between i and j is
+//   A_ij = w_ij (Vol_i E_i^-1 + Vol_j E_j^-1) d_ij,   Vol = m V,
+// which is 1 (a unit face) between neighbours of a uniform 1D lattice, and sums to zero over
+// the neighbours of a particle of a uniform lattice. w_ij = Wendland C2 of |d_ij| / R_ij with
+// R_ij = support (h_i + h_j) / 2, h = (m V)^(1/D): it vanishes smoothly at R_ij, so faces do
+// not jump when particles move in and out of range.
+//
+// Along n = A_ij / |A_ij| each face solves the Lagrangian Riemann problem of Conservative1D.hpp
+// between the two particles' states (normal velocity u . n); with the star state (u*, P*):
+//   d(m V)_i/dt = sum_j |A_ij| u*_ij,   m du_i/dt = -sum_j A_ij P*_ij,   m dE_i/dt = -sum_j |A_ij| P*_ij u*_ij.
+// Particles move with their velocity (trapezoid rule over the step).
+//
+// Boundaries. Walls: the fluid is mirrored across them (boundary/Images.hpp); mirrors take part
+// in the fits and get faces with the particles near the wall, with the mirrored state (normal
+// velocity negated), but are not state: the wall's reaction is what their faces exchange.
+// Elsewhere the faces of a particle need not close: their sum leaves the open face
+// B_i = -sum_j A_ij, the fluid's boundary at free surfaces and outflow sides, and elsewhere the
+// fits' zeroth-order error: where mirrors do not continue the arrangement (a lattice that does not
+// fit the box: a uniform state at rest drifted by 1e-3 of the sound speed in 20 steps), inside
+// an irregular arrangement (zero on a lattice) and where the volumes vary. Near free surfaces
+// (the surface particles of boundary/FreeSurface.hpp and those up to two pairs away: B reaches
+// that far, a face uses both particles' fits) and within two radii of an outflow side, the open
+// face moves with the particle, d(m V)_i/dt += B_i . u_i, so that a uniform translation changes
+// no volume (without it, particles behind a receding surface were crushed: Noh's outer layers
+// collapsed within 7 steps), and carries the vacuum pressure (free surface) or the particle's
+// own (outflow). Elsewhere B_i stays open, which is what keeps the form conservative: closing it
+// everywhere moved Sod's P* from 0.303 to 0.29, and closing it near walls with the particle's
+// own state made Sod 2D unstable (t = 0.088, h = 0.01).
+//
+// Second order: the face states are reconstructed from particle i towards the midpoint of the
+// pair, with slopes limited along the pair in the characteristic variables of i (w0 = P + K V,
+// w+- = P +- Z u.n, as Conservative1D.hpp): the two estimates of the jump across the pair are
+// the one from the WLS gradient, 2 grad f_i . d_ij - (f_j - f_i) (the backward difference on a
+// 1D lattice), and f_j - f_i itself. On a uniform 1D lattice this is Conservative1D's MUSCL
+// scheme. Time: SSP-RK2 (Heun) with the faces rebuilt at the stage's positions, so the
+// geometry is second order in time too. First order: face states are the particle states,
+// forward Euler.
+#include <array>
+#include <cstdint>
+#include <span>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "boundary/Images.hpp"
+#include "eos/Eos.hpp"
+#include "geometry/Box.hpp"
+#include "neighbors/NeighborList.hpp"
+#include "particles/Particles.hpp"
+#include "scheme/Conservative1D.hpp"
+#include "scheme/Upwind.hpp"
+
+namespace lpm {
+
+struct PairwiseOptions {
+  ConservativeOrder order = ConservativeOrder::Limited;
+  Limiter limiter = Limiter::VanLeer;
+  double support = 2.6;          // R_ij in units of the pair's mean spacing
+  double vacuum_pressure = 0.0;  // pressure of free-surface faces
+};
+
+template <int D>
+struct PairwiseScratch {
+  using Matrix = Eigen::Matrix<double, D, D>;
+  NeighborList pairs;        // neighbours within R_ij at the step's start (symmetric)
+  std::vector<double> h;     // local spacing at the step's start
+  std::vector<Matrix> E_inv; // E_i^-1 at the stage's positions
+  std::vector<Vec<D>> grad_V, grad_P;
+  std::vector<Matrix> grad_u;  // row k: grad of u_k
+  std::vector<double> rate_vol, rate_E;
+  std::vector<Vec<D>> rate_mom;
+  std::vector<Vec<D>> mirror_x;  // mirror positions at the stage
+  std::vector<std::uint8_t> near_surface;  // 0: no; 1: a surface particle; 2, 3: one or two pairs away
+  std::vector<Vec<D>> x0, u0, x1, u1;  // stage start states
+  std::vector<double> V0, P0, V1, P1;
+};
+
+// Advances x, V, u, P of all particles by dt. `mirrors` are the wall mirrors of the fluid (no
+// ghosts) at the current positions, with the free-surface particles in `surface`; `candidates` are the neighbour lists of the particles
+// among particles followed by mirrors, within at least support * max(h) (self excluded);
+// h_i = (m V)^(1/D) at the current state.
+template <int D>
+ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
+                                        const BoundaryKinds<D>& boundary, const BoundaryImages<D>& mirrors,
+                                        const PairwiseOptions& options, const NeighborList& candidates,
+                                        std::span<const double> h, double dt, PairwiseScratch<D>& scratch);
+
+}  // namespace lpm
