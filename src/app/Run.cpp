@@ -353,9 +353,12 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   const std::string operators = conservative ? ""
                                 : stepper.builds_second_order_operators() ? "one-sided WLS, orders 1 and 2"
                                                                           : "one-sided WLS, order 1";
-  const std::string update = conservative ? "flux form with a Lagrangian Riemann solver"
-                                          : fmt::format("{} Strang-split sweeps per step", 2 * D - 1);
-  add_components<D>(tot, scene.boundary, !conservative, stepper.seconds(), stepper.search_used(), operators, update);
+  const std::string update = !conservative ? fmt::format("{} Strang-split sweeps per step", 2 * D - 1)
+                             : D == 1       ? "flux form with a Lagrangian Riemann solver"
+                                            : "pairwise fluxes through WLS faces, Lagrangian Riemann solver, SSP-RK2";
+  // The 1D flux form treats its ends itself; the 2D/3D one mirrors walls and finds surface particles.
+  add_components<D>(tot, scene.boundary, !conservative || D > 1, stepper.seconds(), stepper.search_used(), operators,
+                    update);
   if (spec.geometry_alpha != 0) tot.components.push_back({"radial_source", true, "exact isentropic step (timed in update)", 0.0});
   JsonValue orders = JsonValue::array();
   for (auto q : c.order_used) orders.push_back(static_cast<std::int64_t>(q));

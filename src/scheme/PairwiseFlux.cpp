@@ -41,6 +41,7 @@ class Faces {
     s_.rate_vol.resize(n);
     s_.rate_mom.resize(n);
     s_.rate_E.resize(n);
+    s_.motion.resize(n);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
     for (std::int64_t i = 0; i < n; ++i) fit(static_cast<std::size_t>(i), q != ConservativeOrder::First);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
@@ -185,7 +186,8 @@ class Faces {
 
   void gather(std::size_t i, ConservativeOrder q) {
     double vol = 0.0, E = 0.0;
-    Vec<D> mom = Vec<D>::Zero(), open = Vec<D>::Zero();
+    Vec<D> mom = Vec<D>::Zero(), open = Vec<D>::Zero(), drift = Vec<D>::Zero();
+    double faces = 0.0;
     Face f;
     for (Index jj : s_.pairs.of(i)) {
       const std::size_t j = static_cast<std::size_t>(jj);
@@ -196,11 +198,15 @@ class Faces {
         mom -= f.area * f.flux.P * f.n;
         E -= f.area * f.flux.P * f.flux.u_left;
         open -= f.A;
+        drift += f.area * (f.flux.u_left - p_.u[i].dot(f.n)) * f.n;
+        faces += f.area;
       } else {
         vol -= f.area * f.flux.u_right;
         mom += f.area * f.flux.P * f.n;
         E += f.area * f.flux.P * f.flux.u_right;
         open += f.A;
+        drift += f.area * (f.flux.u_right - p_.u[i].dot(f.n)) * f.n;
+        faces += f.area;
       }
     }
     // The open face moves with the particle, so a uniform translation changes no volume. Its
@@ -213,6 +219,7 @@ class Faces {
       mom -= P_open * open;
       E -= P_open * moving;
     }
+    s_.motion[i] = faces > 0.0 ? Vec<D>(p_.u[i] + drift / faces) : p_.u[i];
     s_.rate_vol[i] = vol;
     s_.rate_mom[i] = mom;
     s_.rate_E[i] = E;
@@ -324,20 +331,21 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
 
   stage(false);
   if (o.order == ConservativeOrder::First) {
-    for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * (s.u0[i] + p.u[i]));
+    for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.motion[i]);
     return counters;
   }
   // SSP-RK2: the stage at x0 + dt u0, then the average; positions x0 + dt (u0 + u1) / 2.
-  for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.u0[i]);
+  s.w0 = s.motion;
+  for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.w0[i]);
   // Mirrors follow their sources: x_mirror = c + R x_source with R the reflection.
   for (std::size_t k = 0; k < mirrors.size(); ++k) {
-    Vec<D> dx = dt * s.u0[mirrors.source[k]];
+    Vec<D> dx = dt * s.w0[mirrors.source[k]];
     for (int a = 0; a < D; ++a)
       if (mirrors.reflected[k] & (1u << a)) dx[a] = -dx[a];
     s.mirror_x[k] += dx;
   }
   stage(true);
-  for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * (s.u0[i] + s.u1[i]));
+  for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * (s.w0[i] + s.motion[i]));
   return counters;
 }
 
