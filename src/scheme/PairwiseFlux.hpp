@@ -22,7 +22,12 @@
 // Along n = A_ij / |A_ij| each face solves the Lagrangian Riemann problem of Conservative1D.hpp
 // between the two particles' states (normal velocity u . n); with the star state (u*, P*):
 //   d(m V)_i/dt = sum_j |A_ij| u*_ij,   m du_i/dt = -sum_j A_ij P*_ij,   m dE_i/dt = -sum_j |A_ij| P*_ij u*_ij.
-// Particles move with their velocity (trapezoid rule over the step).
+// Particles move with their velocity corrected by their faces: the face-weighted mean of
+//   u_i + (u*_ij - u_i . n_ij) n_ij,
+// which is the 1D form's rule (the mean of the two face velocities) on a 1D lattice and u_i in a
+// uniform flow. Moving with u_i alone let a particle overtake its neighbour along the diagonal
+// of Sedov's blast (the face between them too weak to stop it; the time step collapsed at
+// t = 0.04), and left Noh's L1(rho) at 0.51 against 0.35 (h = 0.02).
 //
 // Boundaries. Walls: the fluid is mirrored across them (boundary/Images.hpp); mirrors take part
 // in the fits and get faces with the particles near the wall, with the mirrored state (normal

@@ -140,6 +140,36 @@ bool NativeStepper<D>::builds_second_order_operators() const {
 
 template <int D>
 double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
+  if (D > 1 && options_.conservative) {
+    // Per pair of neighbours: their distance over the larger sound speed plus their closing
+    // speed. The global l_min / max(c, |u|) pairs the smallest gap (Sedov's compressed shell)
+    // with the largest sound speed (its hot, rarefied centre) and was 50 times smaller.
+    const std::size_t n = p.size();
+    auto velocity = [&](Index j) {
+      if (j < static_cast<Index>(n)) return p.u[j];
+      Vec<D> u = p.u[images_.source[j - n]];
+      for (int k = 0; k < D; ++k)
+        if (images_.reflected[j - n] & (1u << k)) u[k] = -u[k];
+      return u;
+    };
+    auto sound = [&](Index j) {
+      const std::size_t i = j < static_cast<Index>(n) ? static_cast<std::size_t>(j) : images_.source[j - n];
+      return sound_speed(materials_[p.material[i]], p.P[i], p.V[i]);
+    };
+    double dt = std::numeric_limits<double>::infinity();
+    const std::int64_t count = static_cast<std::int64_t>(n);
+#pragma omp parallel for reduction(min : dt) schedule(static) if (count >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < count; ++i) {
+      const double ci = sound(static_cast<Index>(i));
+      for (Index j : neighbors_.of(i)) {
+        const Vec<D> d = box_.displacement(p.x[i], sources_[j]);
+        const double r = d.norm();
+        const double closing = std::max(0.0, -(velocity(j) - p.u[i]).dot(d) / r);
+        dt = std::min(dt, r / (std::max(ci, sound(j)) + closing));
+      }
+    }
+    return cfl * dt;
+  }
   double s_max = 0.0;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for reduction(max : s_max) schedule(static) if (n >= kMinParallelParticles)

@@ -55,7 +55,8 @@ class NativeStepper {
 
   // Builds neighbour lists and operators at the current positions; call before each step.
   void prepare(const Particles<D>& p);
-  // dt = cfl * l_min / max(c, |u|), l_min the smallest interparticle distance (from prepare()).
+  // dt = cfl * l_min / max(c, |u|), l_min the smallest interparticle distance (from prepare());
+  // 2D/3D conservative form: cfl * min over neighbour pairs of |d_ij| / (max(c_i, c_j) + closing speed).
   double stable_dt(const Particles<D>& p, double cfl) const;
   // Advances by dt with the operators of the last prepare().
   void step(Particles<D>& p, double dt);

@@ -581,3 +581,60 @@ TEST_CASE("Sod 2D along x, conservative form: L1 of density falls at the 1D rate
   CHECK(e[1] < 5e-3);
 }
 
+
+namespace {
+
+// Mean density of the particles with r in [r0, r1) from the origin.
+template <int D>
+double mean_density(const Particles<D>& p, double r0, double r1) {
+  double sum = 0.0;
+  int count = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    const double r = p.x[i].norm();
+    if (r < r0 || r >= r1) continue;
+    sum += 1.0 / p.V[i];
+    ++count;
+  }
+  REQUIRE(count > 0);
+  return sum / count;
+}
+
+}  // namespace
+
+TEST_CASE("Noh 2D, conservative form: the shocked gas reaches the exact density", "[multid][conservative]") {
+  // Exact: rho = 16 behind the shock at r = 0.2 (t = 0.6). Measured mean density over
+  // 0.06 <= r < 0.16: 14.4 at h = 0.04 (625 particles, 136 steps); 14.9 at h = 0.02; the
+  // particles nearest the origin are 9-12 (wall heating, as in grid codes).
+  const ProblemSpec spec = problem("noh_2d.toml", {"particles.spacing=0.04"});
+  const RunResult<2> r = run_to_end<2>(spec);
+  CHECK(invalid(r.counters) == 0);
+  const double post = mean_density<2>(r.particles, 0.06, 0.16), ahead = mean_density<2>(r.particles, 0.26, 0.4);
+  std::printf("noh h = 0.04: post-shock rho %.2f, ahead %.3f (exact 16, %.3f)\n", post, ahead, 1.0 + 0.6 / 0.33);
+  CHECK(post > 13.5);
+  CHECK(post < 17.0);
+  CHECK(std::abs(ahead / (1.0 + 0.6 / 0.33) - 1.0) < 0.05);  // the pre-shock compression 1 + t/r
+}
+
+TEST_CASE("Shocks in 2D/3D, conservative form: Sod along the diagonal and in 3D, Noh, at the 1D rates", "[multid][conservative][slow]") {
+  SECTION("Sod 2D along x, three resolutions") {
+    const std::vector<double> e = density_errors<2>("sod_2d.toml", {0.01, 0.005, 0.0025});
+    const std::vector<double> q = orders(e);
+    CHECK(q[0] >= 0.8);
+    CHECK(q[1] >= 0.5);
+  }
+  SECTION("Sod along the diagonal") {
+    const std::vector<double> e = density_errors<2>("sod_2d_diagonal.toml", {0.02, 0.01, 0.005});
+    for (double q : orders(e)) CHECK(q >= 0.75);
+  }
+  SECTION("Sod 3D") {
+    // A cross-section of 0.04 x 0.04 (4 x 4 rows at h = 0.01; the walls are planes of symmetry)
+    // keeps the finer run at a minute.
+    const std::vector<double> e = density_errors<3>(
+        "sod_3d.toml", {0.02, 0.01}, {"domain.hi=[0.5, 0.04, 0.04]", "fluid.0.geometry.hi=[0.5, 0.04, 0.04]"});
+    CHECK(orders(e)[0] >= 0.75);
+  }
+  SECTION("Noh 2D") {
+    const std::vector<double> e = density_errors<2>("noh_2d.toml", {0.04, 0.02});
+    CHECK(orders(e)[0] >= 0.4);
+  }
+}
