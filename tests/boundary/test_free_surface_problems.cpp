@@ -10,24 +10,13 @@
 
 #include <fmt/format.h>
 
+#include "app/Run.hpp"
 #include "scene/Setup.hpp"
 #include "time/NativeStepper.hpp"
 
 using namespace lpm;
 
 namespace {
-
-template <int D>
-NativeStepper<D> make_stepper(const ProblemSpec& spec, const Scene<D>& scene) {
-  NativeOptions opt;
-  opt.method = scheme_method_from_name(spec.scheme.method);
-  opt.limiter = limiter_from_name(spec.scheme.limiter);
-  opt.volume = volume_update_from_name(spec.scheme.volume_update);
-  opt.support = spec.scheme.support;
-  opt.vacuum_pressure = spec.vacuum_pressure;
-  opt.geometry_alpha = spec.geometry_alpha;
-  return NativeStepper<D>(scene.box, scene.boundary, scene.materials, opt);
-}
 
 // History of the surface particles found at t = 0 (tracked by index): mean displacement of their
 // distance from the origin, and its spread (max - min over them) at each sample time.
@@ -43,7 +32,7 @@ template <int D>
 Run run(const std::string& file, const std::vector<std::string>& overrides) {
   const ProblemSpec spec = read_problem(std::string(LPM_SOURCE_DIR) + "/problems/" + file, overrides);
   Scene<D> scene = build_scene<D>(spec);
-  NativeStepper<D> stepper = make_stepper<D>(spec, scene);
+  NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
   Particles<D>& p = scene.particles;
   stepper.prepare(p);
   const std::vector<Index> surface = stepper.images().surface;
@@ -89,8 +78,17 @@ double interpolate(const std::vector<double>& xs, const std::vector<double>& ys,
 
 }  // namespace
 
-TEST_CASE("liquid disk 2D against the 1D cylindrical run: radius history and pressure", "[freesurface][slow]") {
-  // t = 0.008: after the first maximum of the radius (t = 0.0055, displacement 1.9e-3).
+namespace {
+
+struct DiskErrors {
+  std::vector<double> radius, pressure, spacing;
+};
+
+// The disk at each spacing against the 1D cylindrical run (1600 particles): the largest error of
+// the mean surface displacement over the history relative to its peak, and the L1 of P - P_1D(r)
+// over the particles relative to the amplitude 1000, both at t = 0.008 (after the first maximum
+// of the radius, t = 0.0055, displacement 1.9e-3).
+DiskErrors disk_errors(const std::vector<double>& spacings, const std::vector<std::string>& extra) {
   const std::vector<std::string> common{"time.end_time=0.008", "output.progress_seconds=0"};
   auto with = [&](std::vector<std::string> o) {
     o.insert(o.end(), common.begin(), common.end());
@@ -99,39 +97,62 @@ TEST_CASE("liquid disk 2D against the 1D cylindrical run: radius history and pre
   const Run ref = run<1>("liquid_disk_radial_1d.toml", with({"particles.spacing=0.000625"}));
   REQUIRE(ref.invalid == 0);
   const double peak = *std::max_element(ref.mean.begin(), ref.mean.end());
-  std::vector<double> e_radius, e_pressure, spacing;
-  for (double h : {0.05, 0.035, 0.025}) {
-    const Run d = run<2>("liquid_disk_2d.toml", with({fmt::format("particles.spacing={}", h)}));
+  DiskErrors e;
+  for (double h : spacings) {
+    std::vector<std::string> o = extra;
+    o.push_back(fmt::format("particles.spacing={}", h));
+    const Run d = run<2>("liquid_disk_2d.toml", with(o));
     CHECK(d.invalid == 0);
     double er = 0.0, spread = 0.0;
     for (std::size_t k = 0; k < d.t.size(); ++k) {
       er = std::max(er, std::abs(d.mean[k] - interpolate(ref.t, ref.mean, d.t[k])));
       spread = std::max(spread, d.spread[k]);
     }
-    // Pressure along a radius: volume-weighted (2 pi r dr) L1 of P - P_1D(r) over the particles,
-    // relative to the amplitude 1000.
     std::vector<double> ref_r(ref.r), ref_P(ref.P);
-    double ep = 0.0, w = 0.0;
-    for (std::size_t i = 0; i < d.r.size(); ++i) {
-      ep += std::abs(d.P[i] - interpolate(ref_r, ref_P, d.r[i]));
-      w += 1.0;
-    }
-    e_radius.push_back(er / peak);
-    e_pressure.push_back(ep / w / 1000.0);
-    spacing.push_back(h);
+    double ep = 0.0;
+    for (std::size_t i = 0; i < d.r.size(); ++i) ep += std::abs(d.P[i] - interpolate(ref_r, ref_P, d.r[i]));
+    e.radius.push_back(er / peak);
+    e.pressure.push_back(ep / static_cast<double>(d.r.size()) / 1000.0);
+    e.spacing.push_back(h);
     WARN(fmt::format("disk h = {}: {} particles, {} surface, {} ghosts at t = 0, {} steps; radius error {:.3e} "
                      "(of peak {:.3e}), spread {:.3e} ({:.2f} of peak); P L1 {:.3e} of 1000",
-                     h, d.particles, d.surface, d.ghosts, d.steps, er / peak, peak, spread, spread / peak, ep / w / 1000.0));
+                     h, d.particles, d.surface, d.ghosts, d.steps, er / peak, peak, spread, spread / peak,
+                     e.pressure.back()));
     // The spread over angle of the surface displacement stays a fraction of the displacement.
     CHECK(spread < 0.5 * peak);
   }
-  for (std::size_t k = 1; k < spacing.size(); ++k) {
-    const double l = std::log(spacing[k - 1] / spacing[k]);
-    WARN(fmt::format("orders: radius {:.2f}, pressure {:.2f}", std::log(e_radius[k - 1] / e_radius[k]) / l,
-                     std::log(e_pressure[k - 1] / e_pressure[k]) / l));
+  return e;
+}
+
+// Orders between consecutive spacings of (radius, pressure) errors.
+std::vector<std::pair<double, double>> disk_orders(const DiskErrors& e) {
+  std::vector<std::pair<double, double>> q;
+  for (std::size_t k = 1; k < e.spacing.size(); ++k) {
+    const double l = std::log(e.spacing[k - 1] / e.spacing[k]);
+    q.emplace_back(std::log(e.radius[k - 1] / e.radius[k]) / l, std::log(e.pressure[k - 1] / e.pressure[k]) / l);
+    WARN(fmt::format("orders: radius {:.2f}, pressure {:.2f}", q.back().first, q.back().second));
   }
-  CHECK(e_radius.back() < 0.1);
-  CHECK(e_pressure.back() < e_pressure.front());
+  return q;
+}
+
+}  // namespace
+
+TEST_CASE("liquid disk 2D against the 1D cylindrical run: radius history and pressure", "[freesurface][slow]") {
+  const DiskErrors e = disk_errors({0.05, 0.035, 0.025}, {});
+  disk_orders(e);
+  CHECK(e.radius.back() < 0.1);
+  CHECK(e.pressure.back() < e.pressure.front());
+}
+
+TEST_CASE("liquid disk 2D, conservative form: radius and pressure converge at order >= 1.7", "[freesurface][slow]") {
+  const DiskErrors e = disk_errors({0.025, 0.0175, 0.0125}, {"scheme.form=conservative"});
+  const auto q = disk_orders(e);
+  const double l = std::log(e.spacing.front() / e.spacing.back());
+  const double radius = std::log(e.radius.front() / e.radius.back()) / l;
+  const double pressure = std::log(e.pressure.front() / e.pressure.back()) / l;
+  WARN(fmt::format("over the three: radius {:.2f}, pressure {:.2f}", radius, pressure));
+  CHECK(radius >= 1.7);
+  CHECK(pressure >= 1.7);
 }
 
 TEST_CASE("gas ball 3D expanding into vacuum: front against theory and the 1D spherical run", "[freesurface][slow]") {
