@@ -138,7 +138,8 @@ std::vector<std::pair<double, double>> disk_orders(const DiskErrors& e) {
 }  // namespace
 
 TEST_CASE("liquid disk 2D against the 1D cylindrical run: radius history and pressure", "[freesurface][slow]") {
-  const DiskErrors e = disk_errors({0.05, 0.035, 0.025}, {});
+  // The particle form (orders about 1.3, limited by the free-surface rim; see the issue notes).
+  const DiskErrors e = disk_errors({0.05, 0.035, 0.025}, {"scheme.form=particle"});
   disk_orders(e);
   CHECK(e.radius.back() < 0.1);
   CHECK(e.pressure.back() < e.pressure.front());

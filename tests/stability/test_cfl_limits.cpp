@@ -117,22 +117,33 @@ TEST_CASE("CFL limits on the Gaussian pulse through its shocks: ARKODE fixed CFL
 // of 1000 (the stable runs stay below 1000 after the first steps: the pulse spreads and the
 // reflections from the free surface are tensions of at most a few hundred).
 TEST_CASE("CFL limits on the coarse 2D liquid disk: native schemes", "[stability][cfl][disk]") {
-  for (const char* method : {"upwind", "beam_warming", "beam_warming_limited"}) {
-    const ProblemSpec spec = problem("liquid_disk_2d.toml", {"particles.spacing=0.1", fmt::format("scheme.method={}", method)});
+  const std::pair<const char*, const char*> cases[] = {{"particle", "upwind"},
+                                                       {"particle", "beam_warming"},
+                                                       {"particle", "beam_warming_limited"},
+                                                       {"conservative", "upwind"},
+                                                       {"conservative", "beam_warming_limited"}};
+  for (const auto& [form, scheme] : cases) {
+    const std::string method = fmt::format("{} {}", form, scheme);
+    const ProblemSpec spec = problem("liquid_disk_2d.toml", {"particles.spacing=0.1", fmt::format("scheme.form={}", form),
+                                                             fmt::format("scheme.method={}", scheme)});
     const double limit = largest_stable_cfl([&](double cfl) {
       double peak = 0.0;
       const RunResult<2> r = run_native<2>(spec, cfl, {}, [&](const Particles<2>& p) {
         for (double P : p.P) peak = std::max(peak, std::abs(P));
       });
       const bool stable = r.ok() && r.t >= spec.time.end_time * (1 - 1e-12) && peak <= 1500.0;
-      std::printf("  disk %-22s cfl %.4f  steps %4ld  max |P| %.4g  lowered %lld kept %lld -> %s\n", method, cfl,
+      std::printf("  disk %-34s cfl %.4f  steps %4ld  max |P| %.4g  lowered %lld kept %lld -> %s\n", method.c_str(), cfl,
                   r.steps, peak, static_cast<long long>(r.lowered), static_cast<long long>(r.kept),
                   stable ? "stable" : "unstable");
       return stable;
     });
-    std::printf("disk %-22s largest stable CFL %.4f\n", method, limit);
+    std::printf("disk %-34s largest stable CFL %.4f\n", method.c_str(), limit);
     INFO(method << " largest stable CFL " << limit);
-    CHECK(limit >= 0.97);
+    // Measured: particle form 1.0 for all three; pairwise flux form 0.803 (upwind, forward Euler)
+    // and 0.873 (limited, SSP-RK2): its time step counts every neighbour pair's closing speed, but
+    // faces to diagonal neighbours are shorter than l_min in the particle form's sense. Floors one
+    // bisection step (1/64) below, rounded down.
+    CHECK(limit >= (std::string(form) == "particle" ? 0.97 : 0.78));
   }
 }
 
