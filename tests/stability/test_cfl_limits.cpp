@@ -140,9 +140,8 @@ TEST_CASE("CFL limits on the coarse 2D liquid disk: native schemes", "[stability
     std::printf("disk %-34s largest stable CFL %.4f\n", method.c_str(), limit);
     INFO(method << " largest stable CFL " << limit);
     // Measured: particle form 1.0 for all three; pairwise flux form 0.803 (upwind, forward Euler)
-    // and 0.873 (limited, SSP-RK2): its time step counts every neighbour pair's closing speed, but
-    // faces to diagonal neighbours are shorter than l_min in the particle form's sense. Floors one
-    // bisection step (1/64) below, rounded down.
+    // and 0.873 (limited, SSP-RK2), with its time step from every neighbour pair (not analysed
+    // further; problem files use 0.5). Floors one bisection step (1/64) below, rounded down.
     CHECK(limit >= (std::string(form) == "particle" ? 0.97 : 0.78));
   }
 }
