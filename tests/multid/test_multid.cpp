@@ -463,7 +463,7 @@ struct Totals {
 };
 
 template <int D>
-Totals<D> totals(const ProblemSpec& spec, const Scene<D>& scene, const Particles<D>& p) {
+Totals<D> totals(const Scene<D>& scene, const Particles<D>& p) {
   Totals<D> t;
   for (std::size_t i = 0; i < p.size(); ++i) {
     const Eos& eos = scene.materials[p.material[i]];
@@ -471,7 +471,6 @@ Totals<D> totals(const ProblemSpec& spec, const Scene<D>& scene, const Particles
     t.momentum += p.m[i] * p.u[i];
     t.energy += p.m[i] * (internal_energy(eos, p.P[i], p.V[i]) + 0.5 * p.u[i].squaredNorm());
   }
-  (void)spec;
   return t;
 }
 
@@ -482,10 +481,7 @@ double uniform_drift(const ProblemSpec& spec, int steps) {
   NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
   Particles<D>& p = scene.particles;
   const Particles<D> start = p;
-  for (int s = 0; s < steps; ++s) {
-    stepper.prepare(p);
-    stepper.step(p, stepper.stable_dt(p, 0.5));
-  }
+  test::step_n(stepper, p, steps, 0.5);
   double drift = 0.0;
   for (std::size_t i = 0; i < p.size(); ++i)
     drift = std::max({drift, std::abs(p.P[i] / start.P[i] - 1.0), std::abs(p.V[i] / start.V[i] - 1.0),
@@ -545,12 +541,9 @@ TEST_CASE("Pairwise flux form conserves volume, momentum and energy to round-off
     Scene<2> scene = build_scene<2>(spec);
     NativeStepper<2> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
     Particles<2>& p = scene.particles;
-    const Totals<2> before = totals<2>(spec, scene, p);
-    for (int s = 0; s < 30; ++s) {
-      stepper.prepare(p);
-      stepper.step(p, stepper.stable_dt(p, 0.5));
-    }
-    const Totals<2> after = totals<2>(spec, scene, p);
+    const Totals<2> before = totals<2>(scene, p);
+    test::step_n(stepper, p, 30, 0.5);
+    const Totals<2> after = totals<2>(scene, p);
     INFO(method);
     CHECK(std::abs(after.volume / before.volume - 1.0) < 1e-13);
     CHECK(std::abs(after.energy / before.energy - 1.0) < 1e-13);

@@ -25,4 +25,13 @@ void step_to(NativeStepper<D>& stepper, Particles<D>& p, double t_end, double cf
   }
 }
 
+// Advances p by `steps` CFL steps.
+template <int D>
+void step_n(NativeStepper<D>& stepper, Particles<D>& p, int steps, double cfl) {
+  for (int s = 0; s < steps; ++s) {
+    stepper.prepare(p);
+    stepper.step(p, stepper.stable_dt(p, cfl));
+  }
+}
+
 }  // namespace lpm::test
