@@ -78,6 +78,15 @@ struct BoundaryImages {
   void clear();
 };
 
+// v with the components along the axes image k was reflected across negated: a mirror's
+// velocity (or any vector) from its source's. Ghosts are not reflected.
+template <int D>
+Vec<D> reflected(const BoundaryImages<D>& images, std::size_t k, Vec<D> v) {
+  for (int a = 0; a < D; ++a)
+    if (images.reflected[k] & (1u << a)) v[a] = -v[a];
+  return v;
+}
+
 // Rebuilds `images` in place (its capacity is reused). Nothing is scanned when no side is Wall
 // or FreeSurface. Throws std::invalid_argument for depth <= 0, a Wall or FreeSurface side on a
 // periodic axis, an Outflow side with D > 1, or (D > 1, free surface) a periodic axis.

@@ -57,12 +57,8 @@ class Faces {
   };
   bool is_mirror(std::size_t j) const { return j >= p_.size(); }
   // Negates the components of axes the mirror was reflected across.
-  Vec<D> reflect(std::size_t j, Vec<D> v) const {
-    if (!is_mirror(j)) return v;
-    const std::uint8_t bits = mirrors_.reflected[j - p_.size()];
-    for (int k = 0; k < D; ++k)
-      if (bits & (1u << k)) v[k] = -v[k];
-    return v;
+  Vec<D> reflect(std::size_t j, const Vec<D>& v) const {
+    return is_mirror(j) ? reflected<D>(mirrors_, j - p_.size(), v) : v;
   }
   Matrix reflect_matrix(std::size_t j, Matrix m) const {
     if (!is_mirror(j)) return m;
@@ -339,10 +335,7 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.w0[i]);
   // Mirrors follow their sources: x_mirror = c + R x_source with R the reflection.
   for (std::size_t k = 0; k < mirrors.size(); ++k) {
-    Vec<D> dx = dt * s.w0[mirrors.source[k]];
-    for (int a = 0; a < D; ++a)
-      if (mirrors.reflected[k] & (1u << a)) dx[a] = -dx[a];
-    s.mirror_x[k] += dx;
+    s.mirror_x[k] += reflected<D>(mirrors, k, dt * s.w0[mirrors.source[k]]);
   }
   stage(true);
   for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * (s.w0[i] + s.motion[i]));

@@ -146,11 +146,7 @@ double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
     // with the largest sound speed (its hot, rarefied centre) and was 50 times smaller.
     const std::size_t n = p.size();
     auto velocity = [&](Index j) {
-      if (j < static_cast<Index>(n)) return p.u[j];
-      Vec<D> u = p.u[images_.source[j - n]];
-      for (int k = 0; k < D; ++k)
-        if (images_.reflected[j - n] & (1u << k)) u[k] = -u[k];
-      return u;
+      return j < static_cast<Index>(n) ? p.u[j] : reflected<D>(images_, j - n, p.u[images_.source[j - n]]);
     };
     auto sound = [&](Index j) {
       const std::size_t i = j < static_cast<Index>(n) ? static_cast<std::size_t>(j) : images_.source[j - n];
