@@ -14,8 +14,8 @@
 //   grad f_i = E_i^-1 sum_j w_ij d_ij (f_j - f_i),   E_i = sum_j w_ij d_ij d_ij^T,  d_ij = x_j - x_i,
 // and the face between i and j is
 //   A_ij = w_ij (Vol_i E_i^-1 + Vol_j E_j^-1) d_ij,   Vol = m V,
-// which is 1 (a unit face) between neighbours of a uniform 1D lattice, and sums to zero over
-// the neighbours of a particle of a uniform lattice. w_ij = Wendland C2 of |d_ij| / R_ij with
+// which is 1 (a unit face) between neighbours of a uniform 1D lattice when only nearest
+// neighbours count, and sums to zero over the neighbours of a particle of any uniform lattice. w_ij = Wendland C2 of |d_ij| / R_ij with
 // R_ij = support (h_i + h_j) / 2, h = (m V)^(1/D): it vanishes smoothly at R_ij, so faces do
 // not jump when particles move in and out of range.
 //
@@ -50,8 +50,8 @@
 // pair, with slopes limited along the pair in the characteristic variables of i (w0 = P + K V,
 // w+- = P +- Z u.n, as Conservative1D.hpp): the two estimates of the jump across the pair are
 // the one from the WLS gradient, 2 grad f_i . d_ij - (f_j - f_i) (the backward difference on a
-// 1D lattice), and f_j - f_i itself. On a uniform 1D lattice this is Conservative1D's MUSCL
-// scheme. Time: SSP-RK2 (Heun) with the faces rebuilt at the stage's positions, so the
+// 1D lattice), and f_j - f_i itself. With nearest neighbours only, on a uniform 1D lattice,
+// these are the slopes of Conservative1D's MUSCL scheme (which steps by Hancock instead). Time: SSP-RK2 (Heun) with the faces rebuilt at the stage's positions, so the
 // geometry is second order in time too. First order: face states are the particle states,
 // forward Euler.
 #include <array>
