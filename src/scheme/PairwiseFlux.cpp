@@ -300,7 +300,6 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   // One stage from the current state of p; a stage with invalid particles is redone at first
   // order, and particles still invalid keep the stage's start state.
   auto stage = [&](bool average) {
-    s.x1 = p.x;
     s.u1 = p.u;
     s.V1 = p.V;
     s.P1 = p.P;

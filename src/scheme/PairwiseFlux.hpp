@@ -91,7 +91,7 @@ struct PairwiseScratch {
   std::vector<Vec<D>> motion, w0;  // particle velocity with its faces' normal velocities (see above); at the step's start
   std::vector<Vec<D>> mirror_x;  // mirror positions at the stage
   std::vector<std::uint8_t> near_surface;  // 0: no; 1: a surface particle; 2, 3: one or two pairs away
-  std::vector<Vec<D>> x0, u0, x1, u1;  // stage start states
+  std::vector<Vec<D>> x0, u0, u1;  // positions and velocities at the step's start, velocities at the stage's
   std::vector<double> V0, P0, V1, P1;
 };
 
