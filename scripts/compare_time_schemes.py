@@ -331,16 +331,32 @@ def cheapest(rows, level, key):
     return min(reaching, key=lambda r: r[key]) if reaching else None
 
 
-def markdown_table(rows, field, norm):
-    lines = [f"| config | {field} {norm} error | loop seconds | steps | rhs evaluations | rejected steps | status |",
-             "|---|---:|---:|---:|---:|---:|---|"]
+def markdown_table(rows, columns):
+    """A Markdown table of rows; columns are (header, alignment "---:" or "---", cell(row) -> text). The config
+    column is marked * on the loop-seconds Pareto front and the status column has its | escaped, in every table."""
+    lines = ["| " + " | ".join(h for h, _, _ in columns) + " |", "|" + "|".join(a for _, a, _ in columns) + "|"]
     for r in rows:
-        status = r["status"].replace("|", r"\|")
-        front = " *" if r["pareto_time"] else ""
-        lines.append(f"| {r['config']}{front} | {fmt(r['error'], '.4e')} | {fmt(r['loop_seconds'], '.4f')} | "
-                     f"{fmt(r['steps'], 'd')} | {fmt(r['rhs_evaluations'], 'd')} | {fmt(r['rejected_steps'], 'd')} | "
-                     f"{status} |")
+        lines.append("| " + " | ".join(cell(r) for _, _, cell in columns) + " |")
     return "\n".join(lines)
+
+
+def config_cell(r):
+    return r["config"] + (" *" if r["pareto_time"] else "")
+
+
+def status_cell(r):
+    return r["status"].replace("|", r"\|")
+
+
+def scheme_table(rows, field, norm):
+    return markdown_table(rows, [
+        ("config", "---", config_cell),
+        (f"{field} {norm} error", "---:", lambda r: fmt(r["error"], ".4e")),
+        ("loop seconds", "---:", lambda r: fmt(r["loop_seconds"], ".4f")),
+        ("steps", "---:", lambda r: fmt(r["steps"], "d")),
+        ("rhs evaluations", "---:", lambda r: fmt(r["rhs_evaluations"], "d")),
+        ("rejected steps", "---:", lambda r: fmt(r["rejected_steps"], "d")),
+        ("status", "---", status_cell)])
 
 
 def label(row):
@@ -488,7 +504,7 @@ def main(argv=None):
     reference = shared_reference(args, problem, common_sets, end_time) if args.reference == "auto" else None
 
     rows = study(args, configs, common_sets, reference, end_time)
-    print(markdown_table(rows, args.field, args.norm))
+    print(scheme_table(rows, args.field, args.norm))
     print("\n(* on the Pareto front of error against loop seconds)\n")
     levels = args.levels if args.levels is not None else default_levels([r["error"] for r in rows])
     print(cheapest_table(rows, levels))

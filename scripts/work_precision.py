@@ -234,15 +234,15 @@ def study(args, checked, common_sets, length, evaluate):
 
 
 def markdown_table(rows, field, norm):
-    lines = [f"| N | config | particles | {field} {norm} error | loop s | wall s | steps | status |",
-             "|---:|---|---:|---:|---:|---:|---:|---|"]
-    for r in rows:
-        status = r["status"].replace("|", r"\|")
-        front = " *" if r["pareto_time"] else ""
-        lines.append(f"| {r['resolution']} | {r['config']}{front} | {fmt(r['particles'], 'd')} | "
-                     f"{fmt(r['error'], '.4e')} | {fmt(r['loop_seconds'], '.4g')} | {fmt(r['wall_seconds'], '.4g')} | "
-                     f"{fmt(r['steps'], 'd')} | {status} |")
-    return "\n".join(lines)
+    return cts.markdown_table(rows, [
+        ("N", "---:", lambda r: str(r["resolution"])),
+        ("config", "---", cts.config_cell),
+        ("particles", "---:", lambda r: fmt(r["particles"], "d")),
+        (f"{field} {norm} error", "---:", lambda r: fmt(r["error"], ".4e")),
+        ("loop s", "---:", lambda r: fmt(r["loop_seconds"], ".4g")),
+        ("wall s", "---:", lambda r: fmt(r["wall_seconds"], ".4g")),
+        ("steps", "---:", lambda r: fmt(r["steps"], "d")),
+        ("status", "---", cts.status_cell)])
 
 
 def closing_note(rows, levels, field, norm):
