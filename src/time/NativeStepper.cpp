@@ -1,7 +1,6 @@
 #include "time/NativeStepper.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <limits>
 #include <stdexcept>
@@ -96,20 +95,21 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   }
   counters_.boundary_images = static_cast<std::int64_t>(images_.size());
   const std::span<const Vec<D>> x(sources_);
-  const auto t_neighbors = std::chrono::steady_clock::now();
-  search_used_ = search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
-  const NeighborList& nl = neighbors_;
-
-  double l_min = std::numeric_limits<double>::infinity();
-  const std::int64_t n = static_cast<std::int64_t>(p.size());
+  {
+    const ScopedSeconds timed(seconds_.neighbors);
+    search_used_ = search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
+    // The flux form's time step comes from its neighbour pairs (stable_dt), not from l_min.
+    if (options_.conservative) return;
+    double l_min = std::numeric_limits<double>::infinity();
+    const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for reduction(min : l_min) schedule(static) if (n >= kMinParallelParticles)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const auto nb = nl.of(i);
-    if (!nb.empty()) l_min = std::min(l_min, box_.displacement(p.x[i], x[nb[0]]).norm());
+    for (std::int64_t i = 0; i < n; ++i) {
+      const auto nb = neighbors_.of(i);
+      if (!nb.empty()) l_min = std::min(l_min, box_.displacement(p.x[i], x[nb[0]]).norm());
+    }
+    l_min_ = l_min;
   }
-  l_min_ = l_min;
-  seconds_.neighbors += std::chrono::duration<double>(std::chrono::steady_clock::now() - t_neighbors).count();
-  if (options_.conservative) return;
+  const NeighborList& nl = neighbors_;
 
   const ScopedSeconds timed(seconds_.operators);
   const int order = spatial_order(options_.method);
