@@ -81,7 +81,7 @@ int stencil_target(int dim, int order, StencilKind kind) {
 
 int stencil_minimum(int dim, int order) {
   const int m = monomial_count(dim, order);
-  return dim == 1 ? m : (5 * m + 3) / 4;
+  return dim == 1 ? m : m + 1;
 }
 
 int upwind_biased_across(int dim, int order) {

@@ -133,83 +133,31 @@ SplitComparison compare_rows(const Particles<1>& p1, const Particles<D>& pd) {
   return c;
 }
 
-// Every row of both runs the same, no transverse velocity, no invalid states.
-void check_y_uniform(const SplitComparison& c2, const SplitComparison& c3, const StepCounters& k2, const StepCounters& k3) {
-  CHECK(c2.between_rows <= 1e-12);
-  CHECK(c3.between_rows <= 1e-12);
-  CHECK(c2.transverse <= 1e-14);
-  CHECK(c3.transverse <= 1e-14);
-  CHECK(invalid(k2) == 0);
-  CHECK(invalid(k3) == 0);
-}
-
-void report_split(const char* setup, const char* method, double h, const SplitComparison& c2, const SplitComparison& c3) {
-  std::printf("splitting %s %-13s h = %.3f: 2D vs 1D %.3e, rows %.1e, v %.1e | 3D vs 1D %.3e, rows %.1e, v %.1e\n", setup,
-              method, h, c2.vs_1d, c2.between_rows, c2.transverse, c3.vs_1d, c3.between_rows, c3.transverse);
-}
-
-// (a) Directional splitting. A sound wave along x in a 2D box of 4 rows and a 3D box of 3 x 3
-// rows, periodic everywhere, against the 1D run with the same method and lattice spacing.
-// What holds to round-off: every row of the 2D/3D run is the same (measured <= 2.2e-16) and the
-// transverse velocity stays zero (<= 4e-18): the y and z sweeps leave a y-uniform state alone.
-// What does not: the rows do not equal the 1D run. The one-sided 2D/3D WLS stencils (support 2.6 h,
-// full 2D/3D polynomials, neighbours in the cone around +-x) are other difference formulas than the
-// 1D ones (support 3.1 h), and the 2D/3D error is first order and the same for every method (L1 of
-// density 1.586e-3 -> 8.53e-4 from h = 0.02 to 0.01 for upwind and Beam-Warming alike, against
-// 1.46e-4 for 1D Beam-Warming, which is at the O(amplitude^2) floor of the linear reference).
-// Measured largest relative difference to 1D (h = 0.02 -> 0.01): upwind 2.43e-3 -> 1.38e-3 (2D),
-// 1.59e-3 -> 8.8e-4 (3D); beam_warming 3.95e-3 -> 2.16e-3, 3.21e-3 -> 1.71e-3; limited
-// 2.73e-3 -> 1.44e-3, 1.93e-3 -> 1.01e-3. The brief's 1e-12 is therefore not reachable with these
-// stencils; the test asserts the row identity to 1e-12 and that the difference to 1D falls at
-// least like h^0.8 (measured 0.83-0.93), with a bound of 5e-3 at h = 0.02.
-// Cause of the first order: 4 periodic rows cap the search radius at 0.499 x 4 h < 2 h, and every
-// second-order fit falls to order 1 (order_used; measured 2D beam_warming, h = 0.02: all 4 x 200 fits
-// order 1). With 8 rows see the next test.
-TEST_CASE("Directional splitting: a y-uniform wave stays y-uniform and approaches the 1D run", "[multid]") {
-  for (const char* m : {"upwind", "beam_warming", "beam_warming_limited"}) {
-    std::array<double, 2> diff2{}, diff3{};
-    for (int k = 0; k < 2; ++k) {
-      const double h = 0.02 / (1 << k);
-      const auto r1 = run_to_end<1>(read_problem_text("wave_1d.toml", wave_text(1, 1, h, m), {}));
-      const auto r2 = run_to_end<2>(read_problem_text("wave_2d.toml", wave_text(2, 4, h, m), {}));
-      const auto r3 = run_to_end<3>(read_problem_text("wave_3d.toml", wave_text(3, 3, h, m), {}));
-      const auto c2 = compare_rows<2>(r1.particles, r2.particles);
-      const auto c3 = compare_rows<3>(r1.particles, r3.particles);
-      report_split("4 / 3 x 3 rows", m, h, c2, c3);
-      INFO(m << " h = " << h);
-      check_y_uniform(c2, c3, r2.counters, r3.counters);
-      diff2[k] = c2.vs_1d;
-      diff3[k] = c3.vs_1d;
-    }
-    INFO(m << " difference to 1D: 2D " << diff2[0] << " -> " << diff2[1] << ", 3D " << diff3[0] << " -> " << diff3[1]);
-    CHECK(diff2[0] <= 5e-3);
-    CHECK(diff3[0] <= 5e-3);
-    CHECK(std::log2(diff2[0] / diff2[1]) >= 0.8);
-    CHECK(std::log2(diff3[0] / diff3[1]) >= 0.8);
-  }
-}
-
-// (a') Directional splitting with the stencils at full order. With 4 rows (test above) the search
-// radius is capped at 0.499 of the periodic width = 2 h, below what the order-2 one-sided 2D fits
-// need: every particle falls to order 1 (order_used), which is why that difference is first order.
-// Here 8 rows (3D: 8 x 8), so the radius (scheme.support 2.6 h) is not capped, and the 1D run replays the D-dimensional
-// run's dt sequence with the same splitting: on steps where the D-dimensional Strang sequence is
-// X(dt/2) ... X(dt/2) the 1D run takes two X(dt/2) sweeps on the same operators (two step(dt/2)
-// without prepare(), positions then reset to the trapezoid rule over dt), otherwise one X(dt).
-// A least-squares fit of a function of x alone over points in exactly the 1D stencil's columns
-// (dx = 1, 2 for order 2) has a zero-residual solution, so its d/dx weights summed per column are
-// the 1D ones, and d/dy of it is zero when the transverse offsets of the y-stencil lie in
-// {-1, 0, 1}. With the runs' support 2.6 h the 2D x+ stencil is 8 points in columns dx = 1, 2 (the
-// 60-degree cone holds 6 < 7, the half-space adds (1, +-2)): d/dx and d2/dx2 of sin(2 pi x) equal
-// the 1D ones to 1.3e-14 and 6.5e-13 (h = 0.02). The y+ stencil is the same set turned, so it holds
-// (+-2, 1): d/dy of sin(2 pi x) is 1.24e-3 -> 1.56e-4 -> 1.95e-5 (h = 0.02 -> 0.01 -> 0.005, O(h^3)),
-// and one y sweep of the y-uniform state changes it by 1.7e-7 -> 1.1e-8 -> 7.2e-10: the y sweep is
-// the whole 2D-1D difference. 3D: beam_warming matches the 1D run to round-off (2.5e-15, 4.3e-15).
-// Measured 2D (h = 0.02 -> 0.01 -> 0.005), largest relative difference to 1D with the same split:
-// beam_warming 5.51e-6 -> 6.92e-7 -> 8.66e-8 (order 3.0; with
-// the 1D run's own X(dt) steps instead: 3.97e-5 -> 1.07e-5 -> 3.15e-6); upwind 1.93e-3 -> 1.09e-3 ->
-// 5.77e-4 (0.83, 0.91; 3D 1.54e-3 -> 8.60e-4: first-order fits with other error constants than 1D's
-// one-point difference). 16 rows give the same numbers as 8.
+// (a) Directional splitting. A sound wave along x (amplitude 0.01, steepening by t = 0.5) in a 2D
+// box of 8 rows and a 3D box of 8 x 8 rows, periodic everywhere, against the 1D run with the same
+// method, spacing and splitting: the D-dimensional run's dt sequence is replayed in 1D, and on the
+// steps where the Strang sequence is X(dt/2) ... X(dt/2) (every other step, sweeps alternate) the
+// 1D run takes two X(dt/2) sweeps on the same operators (positions then set by the trapezoid rule
+// over dt, as the D-dimensional stepper does), otherwise one X(dt).
+// Why Beam-Warming matches to round-off: a least-squares fit of a function of x alone over points
+// in exactly the 1D stencil's columns (dx = 1, 2 for order 2) has a zero-residual solution, so its
+// d/dx and d2/dx2 are the 1D ones; and the y-stencil's d/dy is zero when its points' x offsets lie
+// in {-1, 0, 1} (three values, which a quadratic in dx interpolates). With support 2.6 h the
+// 60-degree cones hold 6 points, (1, 0), (1, +-1), (2, 0), (2, +-1) and turned; that is why the
+// 2D order-2 minimum is m + 1 = 6 (wls/Options.cpp): with 7 the stencils widened to the half-space
+// and took (+-2, 1), which made d/dy of sin(2 pi x) O(h^3) and the 2D-1D difference 5.5e-6, 6.9e-7,
+// 8.7e-8 (h = 0.02, 0.01, 0.005). 3D cones hold 18 points and always matched.
+// Measured (h = 0.02, 0.01), largest relative difference of P, V, u_x, x to the 1D run:
+//   beam_warming          2D 2.35e-15, 2.92e-15   3D 2.47e-15, 4.33e-15
+//   beam_warming_limited  2D 2.11e-5, 2.60e-6     3D 1.17e-5, 2.91e-6   (rows 4e-16, then 2.8e-7)
+//   upwind                2D 1.93e-3, 1.09e-3     3D 1.54e-3, 8.60e-4
+// Limited: the sweeps' h is the local spacing (m V)^(1/D), sqrt(dx dy) in 2D against the 1D cell
+// width dx, which moves the limiter's slopes (f_x - h/2 f_xx) by O(amplitude h); and the limiter's
+// branch tests (smooth extremum, consistent curvature) turn round-off differences into
+// O(h^3) ones where a test is near a tie, which is also why rows stop being identical at h = 0.01.
+// Upwind: a linear fit over points off the axis is not exact for a curved f(x) (the y-stencil's
+// d/dy is (f(x+h) + f(x-h) - 2 f(x)) / 3h), so 2D upwind is another first-order scheme than the
+// 1D one-point difference; it approaches the 1D run at first order.
 template <int D>
 struct SplitRun {
   Particles<D> particles;
@@ -249,40 +197,69 @@ Particles<1> run_1d_same_split(const ProblemSpec& spec, const std::vector<double
   return p;
 }
 
-TEST_CASE("Directional splitting with 8 rows: full-order stencils against the 1D run with the same splitting", "[multid][slow]") {
-  for (const char* m : {"upwind", "beam_warming"}) {
-    const int order = std::string(m) == "upwind" ? 1 : 2;
-    std::array<double, 2> diff2{}, diff3{};
-    for (int k = 0; k < 2; ++k) {
-      const double h = 0.02 / (1 << k);
-      const auto spec1 = read_problem_text("wave_1d.toml", wave_text(1, 1, h, m), {});
-      const auto r2 = run_recording_dt<2>(read_problem_text("wave_2d.toml", wave_text(2, 8, h, m), {}));
-      const auto r3 = run_recording_dt<3>(read_problem_text("wave_3d.toml", wave_text(3, 8, h, m), {}));
-      const auto c2 = compare_rows<2>(run_1d_same_split(spec1, r2.dts, r2.alternate), r2.particles);
-      const auto c3 = compare_rows<3>(run_1d_same_split(spec1, r3.dts, r3.alternate), r3.particles);
-      report_split("8 rows, same split", m, h, c2, c3);
-      INFO(m << " h = " << h);
-      check_y_uniform(c2, c3, r2.counters, r3.counters);
-      // Every fit reached the requested order (no radius cap, no lowering).
-      const std::int64_t n2 = static_cast<std::int64_t>(r2.particles.size()), n3 = static_cast<std::int64_t>(r3.particles.size());
-      CHECK(r2.counters.order_used[order] == 4 * n2);
-      CHECK(r3.counters.order_used[order] == 6 * n3);
-      diff2[k] = c2.vs_1d;
-      diff3[k] = c3.vs_1d;
-    }
-    INFO(m << " difference to 1D: 2D " << diff2[0] << " -> " << diff2[1] << ", 3D " << diff3[0] << " -> " << diff3[1]);
-    if (order == 2) {
-      // 3D: the 1D answer to round-off. 2D: third order towards it.
-      CHECK(diff3[0] <= 1e-12);
-      CHECK(diff3[1] <= 1e-12);
-      CHECK(diff2[0] <= 1e-5);
-      CHECK(std::log2(diff2[0] / diff2[1]) >= 2.5);
-    } else {
-      CHECK(diff2[0] <= 5e-3);
-      CHECK(diff3[0] <= 5e-3);
-      CHECK(std::log2(diff2[0] / diff2[1]) >= 0.8);
-      CHECK(std::log2(diff3[0] / diff3[1]) >= 0.8);
-    }
+// One D-dimensional wave run against the 1D run with the same split; checks what holds at every
+// spacing: no invalid states, every fit at the requested order (no lowering, no radius cap), and
+// for the methods without limiter branches identical rows and no transverse velocity.
+template <int D>
+SplitComparison split_against_1d(const std::string& method, double h) {
+  const int order = method == "upwind" ? 1 : 2;
+  const auto spec1 = read_problem_text("wave_1d.toml", wave_text(1, 1, h, method), {});
+  const auto rd = run_recording_dt<D>(read_problem_text("wave.toml", wave_text(D, 8, h, method), {}));
+  const auto c = compare_rows<D>(run_1d_same_split(spec1, rd.dts, rd.alternate), rd.particles);
+  std::printf("splitting %dD, 8 rows, %-21s h = %.3f: vs 1D %.3e, rows %.1e, v %.1e\n", D, method.c_str(), h, c.vs_1d,
+              c.between_rows, c.transverse);
+  INFO(D << "D " << method << " h = " << h);
+  CHECK(invalid(rd.counters) == 0);
+  CHECK(rd.counters.order_used[order] == 2 * D * static_cast<std::int64_t>(rd.particles.size()));
+  if (method != "beam_warming_limited") {
+    CHECK(c.between_rows <= 1e-13);
+    CHECK(c.transverse <= 1e-14);
+  }
+  return c;
+}
+
+// What each method promises against 1D at h = 0.02 (3D and 2D) and, for the 2D pair 0.02 / 0.01,
+// the rate; the 3D pair is the slow test below.
+void check_split_level(const std::string& method, double diff) {
+  INFO(method << ": difference to 1D " << diff);
+  if (method == "beam_warming") {
+    // Round-off: about 500 sweeps of O(1) values, measured <= 4.4e-15; 1e-13 leaves a factor 20.
+    CHECK(diff <= 1e-13);
+  } else if (method == "beam_warming_limited") {
+    CHECK(diff <= 5e-5);
+  } else {
+    CHECK(diff <= 5e-3);
+  }
+}
+
+void check_split_rate(const std::string& method, double coarse, double fine) {
+  INFO(method << ": difference to 1D " << coarse << " -> " << fine);
+  if (method == "beam_warming") {
+    CHECK(fine <= 1e-13);
+  } else if (method == "beam_warming_limited") {
+    // Falls like the O(amplitude h) change of h times the O(h^2) curvature terms it scales
+    // (measured 3.0 in 2D, 2.0 in 3D).
+    CHECK(std::log2(coarse / fine) >= 1.8);
+  } else {
+    CHECK(std::log2(coarse / fine) >= 0.8);  // first order, measured 0.83 (2D), 0.84 (3D)
+  }
+}
+
+TEST_CASE("Directional splitting: a y-uniform wave gives the 1D answer, to round-off with Beam-Warming", "[multid]") {
+  for (const std::string method : {"beam_warming", "beam_warming_limited", "upwind"}) {
+    const auto coarse = split_against_1d<2>(method, 0.02), fine = split_against_1d<2>(method, 0.01);
+    check_split_level(method, coarse.vs_1d);
+    check_split_rate(method, coarse.vs_1d, fine.vs_1d);
+    check_split_level(method, split_against_1d<3>(method, 0.02).vs_1d);
+  }
+}
+
+TEST_CASE("Directional splitting in 3D: the 8 x 8-row wave against 1D at h = 0.02 and 0.01", "[multid][slow]") {
+  for (const std::string method : {"beam_warming", "beam_warming_limited", "upwind"}) {
+    const auto coarse = split_against_1d<3>(method, 0.02), fine = split_against_1d<3>(method, 0.01);
+    check_split_rate(method, coarse.vs_1d, fine.vs_1d);
+    // Rows of the limited run: limiter branch flips on round-off differences (see above).
+    if (method == "beam_warming_limited") CHECK(fine.between_rows <= 1e-6);
   }
 }
 
