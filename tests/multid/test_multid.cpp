@@ -408,21 +408,60 @@ TEST_CASE("Yee vortex: L1 of density falls at order >= 1.7 once dt is small (CFL
   }
 }
 
-// (d) Gresho vortex (problems/gresho_vortex_2d.toml) at t = 0.3. Measured L1 of density
-// 5.65e-3 (20^2) and 1.49e-2 (40^2), of pressure 4.2e-2 and 9.8e-2: the error GROWS with
-// resolution. The Lagrangian lattice is sheared by the differential rotation (the time step falls
-// from 5.2e-3 to 1.7e-3 on average at 40^2 as neighbours approach) and the split scheme does not
-// keep the vortex in balance. What holds and is tested: the run completes without invalid states
-// and the density stays within 3 % of the exact (uniform) one in L1.
-TEST_CASE("Gresho vortex: runs without invalid states (error does not converge)", "[multid][slow]") {
-  for (const double h : {0.05, 0.025}) {
-    const ProblemSpec spec =
-        problem("gresho_vortex_2d.toml", {fmt::format("particles.spacing={}", h), "time.end_time=0.3", "output.times=[]"});
+// (d) Gresho vortex (problems/gresho_vortex_2d.toml, the pairwise flux form) at t = 1, most of a
+// turn of the peak (1.26). L1 (volume mean) of |u - u_exact|, of P and of density:
+//   h = 0.04 (625):   u 0.1144, P 0.0793, rho 0.0148   213 steps
+//   h = 0.02 (2500):  u 0.0589, P 0.0445, rho 0.0121   427 steps   orders u 0.96, P 0.83
+//   h = 0.01 (10^4):  u 0.0377, P 0.0267, rho 0.0111   851 steps   orders u 0.64, P 0.74 (123 s)
+// The velocity has kinks at r = 0.2 and 0.4, and the Lagrangian lattice is sheared by the
+// differential rotation (a particle at r = 0.2 has turned by 5 radians relative to one at 0.4),
+// so the fits see ever more irregular neighbourhoods; the density, exactly uniform, is spoiled at
+// the 1 % level by the same shearing and does not converge. The particle form, by contrast,
+// diverged: L1(rho) 5.65e-3 -> 1.49e-2 (h = 0.05 -> 0.025, t = 0.3), its pressure error growing
+// from 0.036 to 0.18. Asserted: velocity and pressure orders >= 0.8 then >= 0.5 (the measured
+// levels, the second below the first as the shear grows with resolution); density below 2 %.
+template <int D>
+double l1_velocity(const ProblemSpec& spec, const Particles<D>& p) {
+  const auto ref = make_reference<D>(spec, spec.time.end_time);
+  REQUIRE(ref);
+  std::vector<double> du(p.size()), zero(p.size(), 0.0), w(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    du[i] = (p.u[i] - ref->at(p.x[i]).velocity).norm();
+    w[i] = p.m[i] * p.V[i];
+  }
+  return error_norms(std::span<const double>(du), zero, w).L1;
+}
+
+template <int D>
+double l1_pressure(const ProblemSpec& spec, const Particles<D>& p) {
+  const auto ref = make_reference<D>(spec, spec.time.end_time);
+  REQUIRE(ref);
+  std::vector<double> P(p.P.begin(), p.P.end()), exact(p.size()), w(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    exact[i] = ref->at(p.x[i]).pressure;
+    w[i] = p.m[i] * p.V[i];
+  }
+  return error_norms(std::span<const double>(P), exact, w).L1;
+}
+
+TEST_CASE("Gresho vortex, conservative form: velocity and pressure converge", "[multid][slow]") {
+  std::vector<double> eu, eP;
+  for (const double h : {0.04, 0.02, 0.01}) {
+    const ProblemSpec spec = problem("gresho_vortex_2d.toml", {fmt::format("particles.spacing={}", h), "output.times=[]"});
     const auto r = run_to_end<2>(spec);
-    const double e = l1_density<2>(spec, r.particles);
-    std::printf("gresho N = %zu L1(rho) = %.4e  %.3f s/step\n", r.particles.size(), e, r.seconds_per_step);
     CHECK(invalid(r.counters) == 0);
-    CHECK(e < 0.03);
+    eu.push_back(l1_velocity<2>(spec, r.particles));
+    eP.push_back(l1_pressure<2>(spec, r.particles));
+    const double erho = l1_density<2>(spec, r.particles);
+    std::printf("gresho h = %.3f N = %zu: L1 u %.4e, P %.4e, rho %.4e, %.3f s/step\n", h, r.particles.size(), eu.back(),
+                eP.back(), erho, r.seconds_per_step);
+    CHECK(erho < 0.02);
+  }
+  for (std::size_t k = 1; k < eu.size(); ++k) {
+    const double least = k == 1 ? 0.8 : 0.5;
+    INFO("orders u " << std::log2(eu[k - 1] / eu[k]) << ", P " << std::log2(eP[k - 1] / eP[k]));
+    CHECK(std::log2(eu[k - 1] / eu[k]) >= least);
+    CHECK(std::log2(eP[k - 1] / eP[k]) >= least);
   }
 }
 
