@@ -156,26 +156,70 @@ TEST_CASE("liquid disk 2D, conservative form: radius and pressure converge at or
   CHECK(pressure >= 1.7);
 }
 
-TEST_CASE("gas ball 3D expanding into vacuum: front against theory and the 1D spherical run", "[freesurface][slow]") {
-  const double t_end = 0.3, c0 = std::sqrt(1.4), front = 1.0 + 2 * c0 / 0.4 * t_end;
-  for (double h : {0.2, 0.1}) {
-    const std::vector<std::string> o{fmt::format("particles.spacing={}", h), fmt::format("time.end_time={}", t_end), fmt::format("output.times=[{}]", t_end),
-                                     "output.progress_seconds=0"};
-    const Run b = run<3>("vacuum_ball_3d.toml", o);
-    const Run s = run<1>("vacuum_ball_spherical_1d.toml", o);
+// Gas ball (rho = 1, P = 1, gamma = 1.4, radius 1) expanding into vacuum, t = 0.3. The escape
+// front moves at 2 c0 / (gamma - 1), to r = 2.775 (travel 1.775). A particle method's outermost
+// particle cannot be there: near the front the rarefaction has rho ~ s^(2 / (gamma - 1)) = s^5 at
+// a distance s from it, so the mass beyond s grows like s^6 and the outermost particle, with half
+// its mass beyond its centre, lags the front by lag ~ h^((gamma - 1) / (gamma + 1)) = h^(1/6).
+// (Planar fan: lag = 6 c0 t (1.408 h / (c0 t))^(1/6), 0.468 of the travel at h = 0.0025.) That is
+// the stated tolerance to theory: the lag, as a fraction of the travel, falls at order 1/6.
+// Measured, 1D spherical (vacuum_ball_spherical_1d), h = 0.02 ... 0.00125: lag 0.734, 0.660, 0.592,
+// 0.528, 0.472 (orders 0.153, 0.157, 0.165, 0.162; planar prediction at 0.0025: 0.468).
+// 3D (vacuum_ball_3d, cubic lattice), h = 0.2, 0.1, 0.05 (552, 4224, 33552 particles, 4, 9, 23
+// steps, 0.2, 3.8, 169 s): lag 0.904, 0.830, 0.727 (orders 0.12, 0.19, approaching 1/6 as the
+// ball gets resolved); the 3D surface leads the 1D run at the same spacing (its surface includes
+// corner particles of the lattice, accelerated over a shorter distance; mean surface displacement
+// 28-30 % above the 1D outermost particle's at h = 0.2, 0.1).
+namespace {
+
+double front_lag(const Run& r, double t_end) {
+  const double travel = 2.0 * std::sqrt(1.4) / 0.4 * t_end;
+  return 1.0 - (*std::max_element(r.r.begin(), r.r.end()) - 1.0) / travel;
+}
+
+}  // namespace
+
+TEST_CASE("gas ball expanding into vacuum: the front lags theory by O(h^(1/6)), 1D spherical and 3D", "[freesurface][slow]") {
+  const double t_end = 0.3;
+  auto overrides = [&](double h) {
+    return std::vector<std::string>{fmt::format("particles.spacing={}", h), fmt::format("time.end_time={}", t_end),
+                                    fmt::format("output.times=[{}]", t_end), "output.progress_seconds=0"};
+  };
+  // Orders of the lag: 1/6 with the 1D spread of +-0.015 and a margin for the 3D ladder's
+  // coarse end (whose first order is 0.12).
+  std::vector<double> lag1;
+  for (double h : {0.02, 0.01, 0.005, 0.0025, 0.00125}) {
+    const Run s = run<1>("vacuum_ball_spherical_1d.toml", overrides(h));
+    CHECK(s.invalid == 0);
+    lag1.push_back(front_lag(s, t_end));
+    WARN(fmt::format("1D spherical h = {}: lag {:.4f} of the travel", h, lag1.back()));
+    CHECK(lag1.back() > 0.0);  // no particle outruns the escape front
+  }
+  for (std::size_t k = 1; k < lag1.size(); ++k) {
+    const double order = std::log2(lag1[k - 1] / lag1[k]);
+    INFO("1D order " << order);
+    CHECK(order >= 1.0 / 6 - 0.03);
+    CHECK(order <= 1.0 / 6 + 0.03);
+  }
+  std::vector<double> lag3;
+  for (double h : {0.2, 0.1, 0.05}) {
+    const Run b = run<3>("vacuum_ball_3d.toml", overrides(h));
     CHECK(b.invalid == 0);
-    const double r_max = *std::max_element(b.r.begin(), b.r.end());
-    const double r_1d = *std::max_element(s.r.begin(), s.r.end());
-    WARN(fmt::format("ball h = {}: {} particles, {} surface, {} steps; outermost r {:.4f}, 1D (same h) {:.4f}, "
-                     "theory front {:.4f}; mean surface displacement {:.4f} vs 1D {:.4f}, spread {:.4f}",
-                     h, b.particles, b.surface, b.steps, r_max, r_1d, front, b.mean.back(), s.mean.back(), b.spread.back()));
-    // No particle outruns the escape front.
-    CHECK(r_max < front);
-    // At these spacings the particle front lags theory by most of its travel (the 1D run with 400
-    // particles reaches 0.84 of the 1.77); the 3D surface moves 28-30% farther than the 1D
-    // outermost particle at the same spacing (its surface particles include corner particles of
-    // the cubic lattice, accelerated over a shorter distance). Bound: 40%.
-    CHECK(b.mean.back() == Approx(s.mean.back()).epsilon(0.4));
-    CHECK(b.mean.back() > 0.0);
+    lag3.push_back(front_lag(b, t_end));
+    WARN(fmt::format("3D h = {}: {} particles, {} surface, {} steps, lag {:.4f}; mean surface displacement {:.4f}, "
+                     "spread {:.4f}", h, b.particles, b.surface, b.steps, lag3.back(), b.mean.back(), b.spread.back()));
+    CHECK(lag3.back() > 0.0);
+    if (h >= 0.1) {
+      const Run s = run<1>("vacuum_ball_spherical_1d.toml", overrides(h));
+      WARN(fmt::format("1D spherical at the same h: mean displacement {:.4f}", s.mean.back()));
+      CHECK(b.mean.back() == Approx(s.mean.back()).epsilon(0.4));
+      CHECK(b.mean.back() > s.mean.back());
+    }
+  }
+  for (std::size_t k = 1; k < lag3.size(); ++k) {
+    const double order = std::log2(lag3[k - 1] / lag3[k]);
+    INFO("3D order " << order);
+    CHECK(order >= 0.1);
+    CHECK(order <= 1.0 / 6 + 0.05);
   }
 }
