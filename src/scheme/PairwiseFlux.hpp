@@ -54,6 +54,17 @@
 // these are the slopes of Conservative1D's MUSCL scheme (which steps by Hancock instead). Time: SSP-RK2 (Heun) with the faces rebuilt at the stage's positions, so the
 // geometry is second order in time too. First order: face states are the particle states,
 // forward Euler.
+//
+// Known weakness (open): A_ij shrinks with |d_ij|, and m V is advanced by the fluxes rather than
+// measured from positions, so nothing resists two particles that drift together: in long shear
+// flows and behind strong shocks pairs clump until one is crushed. The Yee vortex fails at
+// t = 1.4-1.9 (64^2, 128^2; CFL 0.25 and first order alike: not the reconstruction or dt), with
+// 30 particles closer than h/2 to a neighbour and densities 0.45 ... 4094 in its last good state;
+// Sedov fails at t = 0.19 (h = 0.04). Tried without success: faces from each particle's own
+// radius (Hopkins' gather form; Sedov failed at t = 0.088), weighting the motion correction by
+// |A| / |d| (Yee failed earlier), the Galilean-invariant volume rate B_i . u_i inside the fluid
+// (Sedov's dt collapsed at t = 0.105). Volumes measured from positions (as MFM's kernel volumes)
+// or a regularising drift of the positions are the candidates.
 #include <array>
 #include <cstdint>
 #include <span>
