@@ -62,6 +62,10 @@ constexpr int monomial_count(int dim, int order) {
 }
 
 int stencil_target(int dim, int order, StencilKind kind);
+// Fewest points a fit of `order` takes before its stencil grows: m in 1D, m + 1 in 2D/3D (one
+// more than the unknowns, so a degenerate set shows in the rank test). Not more: a square
+// lattice's 60-degree cone within 2.6 h holds 6 points for the 5 unknowns of order 2, and a
+// stencil that stays in it keeps a y-uniform 2D run equal to the 1D one (tests/multid).
 int stencil_minimum(int dim, int order);
 // Downwind points of an upwind-biased stencil (0 for orders 1 and 2).
 int upwind_biased_across(int dim, int order);
