@@ -51,18 +51,23 @@ RunResult<D> run_to_end(const ProblemSpec& spec) {
 
 std::int64_t invalid(const StepCounters& c) { return c.lowered_to_first_order + c.kept_old_state; }
 
-// L1 (volume mean) of density against the problem's reference at end_time.
-template <int D>
-double l1_density(const ProblemSpec& spec, const Particles<D>& p) {
+// L1 (volume mean) of a particle quantity against the problem's reference at end_time: the error
+// of particle i is error(i, reference state at x_i).
+template <int D, class Error>
+double l1_against_reference(const ProblemSpec& spec, const Particles<D>& p, Error&& error) {
   const auto ref = make_reference<D>(spec, spec.time.end_time);
   REQUIRE(ref);
-  std::vector<double> rho(p.size()), exact(p.size()), w(p.size());
+  std::vector<double> e(p.size()), zero(p.size(), 0.0), w(p.size());
   for (std::size_t i = 0; i < p.size(); ++i) {
-    rho[i] = 1.0 / p.V[i];
-    exact[i] = ref->at(p.x[i]).density;
+    e[i] = error(i, ref->at(p.x[i]));
     w[i] = p.m[i] * p.V[i];
   }
-  return error_norms(std::span<const double>(rho), exact, w).L1;
+  return error_norms(std::span<const double>(e), zero, w).L1;
+}
+
+template <int D>
+double l1_density(const ProblemSpec& spec, const Particles<D>& p) {
+  return l1_against_reference<D>(spec, p, [&](std::size_t i, const auto& r) { return std::abs(1.0 / p.V[i] - r.density); });
 }
 
 ProblemSpec problem(const std::string& file, const std::vector<std::string>& overrides) {
@@ -468,26 +473,12 @@ TEST_CASE("Yee vortex: L1 of density falls at order >= 1.7 once dt is small (CFL
 // levels, the second below the first as the shear grows with resolution); density below 2 %.
 template <int D>
 double l1_velocity(const ProblemSpec& spec, const Particles<D>& p) {
-  const auto ref = make_reference<D>(spec, spec.time.end_time);
-  REQUIRE(ref);
-  std::vector<double> du(p.size()), zero(p.size(), 0.0), w(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    du[i] = (p.u[i] - ref->at(p.x[i]).velocity).norm();
-    w[i] = p.m[i] * p.V[i];
-  }
-  return error_norms(std::span<const double>(du), zero, w).L1;
+  return l1_against_reference<D>(spec, p, [&](std::size_t i, const auto& r) { return (p.u[i] - r.velocity).norm(); });
 }
 
 template <int D>
 double l1_pressure(const ProblemSpec& spec, const Particles<D>& p) {
-  const auto ref = make_reference<D>(spec, spec.time.end_time);
-  REQUIRE(ref);
-  std::vector<double> P(p.P.begin(), p.P.end()), exact(p.size()), w(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    exact[i] = ref->at(p.x[i]).pressure;
-    w[i] = p.m[i] * p.V[i];
-  }
-  return error_norms(std::span<const double>(P), exact, w).L1;
+  return l1_against_reference<D>(spec, p, [&](std::size_t i, const auto& r) { return std::abs(p.P[i] - r.pressure); });
 }
 
 TEST_CASE("Gresho vortex, conservative form: velocity and pressure converge", "[multid][slow]") {
