@@ -98,7 +98,6 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   {
     const ScopedSeconds timed(seconds_.neighbors);
     search_used_ = search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
-    keep_pair_radius(p.size(), radius);
     // The flux form's time step comes from its neighbour pairs (stable_dt), not from l_min.
     if (options_.conservative) return;
     double l_min = std::numeric_limits<double>::infinity();
@@ -132,28 +131,6 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     const auto hist = count_orders<D>(ops);
     for (int q = 0; q < 5; ++q) counters_.order_used[q] += static_cast<std::int64_t>(hist[q]);
   }
-}
-
-// One radius for the whole search (support h_max) made every particle gather the candidates of
-// the most rarefied one: an expanding ball's outer particles (h 2.4 times the median at
-// h = 0.05) multiplied every interior particle's candidates by 14, and its operators' cost.
-// A small particle keeps large neighbours out to their radius, so one next to a jump in spacing
-// (a 1D contact with 8 times wider particles) still sees across it.
-template <int D>
-void NativeStepper<D>::keep_pair_radius(std::size_t n_particles, double cap) {
-  auto spacing = [&](Index j) { return h_[j < static_cast<Index>(n_particles) ? j : images_.source[j - n_particles]]; };
-  Index kept = 0;
-  for (std::size_t i = 0; i < n_particles; ++i) {
-    const Index first = neighbors_.offsets[i], last = neighbors_.offsets[i + 1];
-    neighbors_.offsets[i] = kept;
-    for (Index k = first; k < last; ++k) {
-      const Index j = neighbors_.indices[k];
-      const double R = std::min(cap, options_.support * std::max(h_[i], spacing(j)));
-      if (box_.displacement(sources_[i], sources_[j]).squaredNorm() <= R * R) neighbors_.indices[kept++] = j;
-    }
-  }
-  neighbors_.offsets[n_particles] = kept;
-  neighbors_.indices.resize(static_cast<std::size_t>(kept));
 }
 
 template <int D>

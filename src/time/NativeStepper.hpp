@@ -68,16 +68,10 @@ class NativeStepper {
   // conservative form, which needs none.
   std::optional<SearchMethod> search_used() const { return search_used_; }
   bool builds_second_order_operators() const;
-  // The neighbour candidates of the last prepare(): indices into the fluid particles followed by
-  // the images, each within support * max(h_i, h_j) of particle i.
-  const NeighborList& neighbors() const { return neighbors_; }
   // The boundary images of the last prepare() (their `surface` lists the free-surface particles).
   const BoundaryImages<D>& images() const { return images_; }
 
  private:
-  // Keeps, of each particle's candidates (found within support * the largest spacing), those
-  // within support * max(h_i, h_j), the pair's radius; rows stay sorted by distance.
-  void keep_pair_radius(std::size_t n_particles, double cap);
   void extend_fields(const Particles<D>& p, int axis);
   void radial_source(Particles<D>& p, double dt);
 

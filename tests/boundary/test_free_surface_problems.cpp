@@ -165,8 +165,8 @@ TEST_CASE("liquid disk 2D, conservative form: radius and pressure converge at or
 // the stated tolerance to theory: the lag, as a fraction of the travel, falls at order 1/6.
 // Measured, 1D spherical (vacuum_ball_spherical_1d), h = 0.02 ... 0.00125: lag 0.734, 0.660, 0.592,
 // 0.528, 0.472 (orders 0.153, 0.157, 0.165, 0.162; planar prediction at 0.0025: 0.468).
-// 3D (vacuum_ball_3d, cubic lattice), h = 0.2, 0.1, 0.05 (552, 4224, 33552 particles, 4, 9, 22
-// steps, 0.2, 3.8, 83 s): lag 0.905, 0.830, 0.731 (orders 0.125, 0.183, approaching 1/6 as the
+// 3D (vacuum_ball_3d, cubic lattice), h = 0.2, 0.1, 0.05 (552, 4224, 33552 particles, 4, 9, 23
+// steps, 0.2, 3.8, 169 s): lag 0.904, 0.830, 0.727 (orders 0.12, 0.19, approaching 1/6 as the
 // ball gets resolved); the 3D surface leads the 1D run at the same spacing (its surface includes
 // corner particles of the lattice, accelerated over a shorter distance; mean surface displacement
 // 28-30 % above the 1D outermost particle's at h = 0.2, 0.1).

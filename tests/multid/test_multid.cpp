@@ -3,7 +3,6 @@
 // an axis and the diagonal, Noh and Sedov. Measured numbers are in the comments of each case.
 #include <catch2/catch.hpp>
 
-#include <algorithm>
 #include <array>
 #include <chrono>
 #include <cmath>
@@ -267,51 +266,6 @@ TEST_CASE("Directional splitting in 3D: the 8 x 8-row wave against 1D at h = 0.0
     // Rows of the limited run: limiter branch flips on round-off differences (see above).
     if (method == "beam_warming_limited") CHECK(fine.between_rows <= 1e-6);
   }
-}
-
-// Neighbour candidates: each pair within support * max(h_i, h_j), not within one radius set by
-// the most rarefied particle. Sod's two lattices with equal masses (the right one sqrt(8) wider),
-// periodic: brute force over all pairs gives the same lists, a left particle next to the jump
-// still sees the wide right particles, and deep in the left state the lists are the left
-// lattice's alone: 20 candidates per particle there (its points within 2.6 h), against 168 within
-// the one radius 2.6 sqrt(8) h that the search uses (measured with the trimming switched off).
-TEST_CASE("Neighbour candidates follow each pair's spacing", "[multid]") {
-  // A box 0.4 high, so that the periodic cap (0.499 of it) stays above the radii.
-  const ProblemSpec spec = problem("sod_2d.toml", {"particles.spacing=0.02", "boundary.x=\"periodic\"", "boundary.y=\"periodic\"",
-                                                   "domain.hi=[0.5, 0.4]", "fluid.0.geometry.hi=[0.5, 0.4]",
-                                                   "fluid.0.initial.equal_mass=true", "scheme.form=\"particle\""});
-  Scene<2> scene = build_scene<2>(spec);
-  const NativeOptions options = native_options(spec);
-  NativeStepper<2> stepper(scene.box, scene.boundary, scene.materials, options);
-  const Particles<2>& p = scene.particles;
-  stepper.prepare(p);
-  const NeighborList& nl = stepper.neighbors();
-  REQUIRE(nl.size() == p.size());
-  std::vector<double> h(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) h[i] = std::sqrt(p.m[i] * p.V[i]);
-  const double cap = 0.499 * 0.4;  // periodic y
-  std::size_t deep_left = 0, deep_left_candidates = 0;
-  bool jump_sees_right = false;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    std::vector<Index> expected;
-    for (std::size_t j = 0; j < p.size(); ++j) {
-      if (j == i) continue;
-      const double R = std::min(cap, options.support * std::max(h[i], h[j]));
-      if (scene.box.displacement(p.x[i], p.x[j]).squaredNorm() <= R * R) expected.push_back(static_cast<Index>(j));
-    }
-    std::vector<Index> got(nl.of(i).begin(), nl.of(i).end());
-    std::sort(got.begin(), got.end());
-    CHECK(got == expected);
-    const double x = p.x[i][0];
-    if (x < -0.2 && x > -0.3) ++deep_left, deep_left_candidates += got.size();
-    if (x < 0.0 && x > -0.02)
-      for (Index j : got) jump_sees_right |= p.x[static_cast<std::size_t>(j)][0] > 0.0 && h[static_cast<std::size_t>(j)] > 2.0 * h[i];
-  }
-  CHECK(jump_sees_right);
-  REQUIRE(deep_left > 0);
-  // The left lattice within 2.6 h holds 20 points: (+-1, 0) ... (+-2, +-1).
-  INFO("candidates per deep-left particle " << static_cast<double>(deep_left_candidates) / static_cast<double>(deep_left));
-  CHECK(static_cast<double>(deep_left_candidates) / static_cast<double>(deep_left) <= 21.0);
 }
 
 // ---- Exact solutions themselves ----
