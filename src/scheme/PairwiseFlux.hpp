@@ -15,9 +15,9 @@
 // and the face between i and j is
 //   A_ij = w_ij (Vol_i E_i^-1 + Vol_j E_j^-1) d_ij,   Vol = m V,
 // which is 1 (a unit face) between neighbours of a uniform 1D lattice when only nearest
-// neighbours count, and sums to zero over the neighbours of a particle of any uniform lattice. w_ij = Wendland C2 of |d_ij| / R_ij with
-// R_ij = support (h_i + h_j) / 2, h = (m V)^(1/D): it vanishes smoothly at R_ij, so faces do
-// not jump when particles move in and out of range.
+// neighbours count, and sums to zero over the neighbours of a particle of any uniform lattice.
+// w_ij = Wendland C2 of |d_ij| / R_ij with R_ij = support (h_i + h_j) / 2, h = (m V)^(1/D): it
+// vanishes smoothly at R_ij, so faces do not jump when particles move in and out of range.
 //
 // Along n = A_ij / |A_ij| each face solves the Lagrangian Riemann problem of Conservative1D.hpp
 // between the two particles' states (normal velocity u . n); with the star state (u*, P*):
@@ -51,9 +51,9 @@
 // w+- = P +- Z u.n, as Conservative1D.hpp): the two estimates of the jump across the pair are
 // the one from the WLS gradient, 2 grad f_i . d_ij - (f_j - f_i) (the backward difference on a
 // 1D lattice), and f_j - f_i itself. With nearest neighbours only, on a uniform 1D lattice,
-// these are the slopes of Conservative1D's MUSCL scheme (which steps by Hancock instead). Time: SSP-RK2 (Heun) with the faces rebuilt at the stage's positions, so the
-// geometry is second order in time too. First order: face states are the particle states,
-// forward Euler.
+// these are the slopes of Conservative1D's MUSCL scheme (which steps by Hancock instead).
+// Time: SSP-RK2 (Heun) with the faces rebuilt at the stage's positions, so the geometry is
+// second order in time too. First order: face states are the particle states, forward Euler.
 //
 // Known weakness (open): A_ij shrinks with |d_ij|, and m V is advanced by the fluxes rather than
 // measured from positions, so nothing resists two particles that drift together: in long shear
@@ -99,7 +99,8 @@ struct PairwiseScratch {
   std::vector<Matrix> grad_u;  // row k: grad of u_k
   std::vector<double> rate_vol, rate_E;
   std::vector<Vec<D>> rate_mom;
-  std::vector<Vec<D>> motion, w0;  // particle velocity with its faces' normal velocities (see above); at the step's start
+  // Particle velocity with its faces' normal velocities (see above): at the stage, at the step's start.
+  std::vector<Vec<D>> motion, w0;
   std::vector<Vec<D>> mirror_x;  // mirror positions at the stage
   std::vector<std::uint8_t> near_surface;  // 0: no; 1: a surface particle; 2, 3: one or two pairs away
   std::vector<Vec<D>> x0, u0, u1;  // positions and velocities at the step's start, velocities at the stage's

@@ -69,6 +69,13 @@ double l1_density(const ProblemSpec& spec, const Particles<D>& p) {
   return l1_against_reference<D>(spec, p, [&](std::size_t i, const auto& r) { return std::abs(1.0 / p.V[i] - r.density); });
 }
 
+// Orders between consecutive errors of a halving sequence.
+std::vector<double> orders(const std::vector<double>& e) {
+  std::vector<double> q;
+  for (std::size_t k = 1; k < e.size(); ++k) q.push_back(std::log2(e[k - 1] / e[k]));
+  return q;
+}
+
 ProblemSpec problem(const std::string& file, const std::vector<std::string>& overrides) {
   return read_problem(std::string(LPM_PROBLEMS_DIR) + "/" + file, overrides);
 }
@@ -405,9 +412,9 @@ TEST_CASE("Yee vortex: L1 of density falls at order >= 1.7 once dt is small (CFL
                     r.seconds_per_step);
         CHECK(invalid(r.counters) == 0);
       }
-      for (std::size_t k = 1; k < e.size(); ++k) {
-        INFO(m << " at CFL " << cfl << ": order " << std::log2(e[k - 1] / e[k]));
-        CHECK(std::log2(e[k - 1] / e[k]) >= least_order);
+      for (const double q : orders(e)) {
+        INFO(m << " at CFL " << cfl << ": order " << q);
+        CHECK(q >= least_order);
       }
     }
   }
@@ -448,11 +455,12 @@ TEST_CASE("Gresho vortex, conservative form: velocity and pressure converge", "[
                 eP.back(), erho, r.seconds_per_step);
     CHECK(erho < 0.02);
   }
-  for (std::size_t k = 1; k < eu.size(); ++k) {
-    const double least = k == 1 ? 0.8 : 0.5;
-    INFO("orders u " << std::log2(eu[k - 1] / eu[k]) << ", P " << std::log2(eP[k - 1] / eP[k]));
-    CHECK(std::log2(eu[k - 1] / eu[k]) >= least);
-    CHECK(std::log2(eP[k - 1] / eP[k]) >= least);
+  const std::vector<double> qu = orders(eu), qP = orders(eP);
+  for (std::size_t k = 0; k < qu.size(); ++k) {
+    const double least = k == 0 ? 0.8 : 0.5;
+    INFO("orders u " << qu[k] << ", P " << qP[k]);
+    CHECK(qu[k] >= least);
+    CHECK(qP[k] >= least);
   }
 }
 
@@ -494,13 +502,6 @@ double uniform_drift(const ProblemSpec& spec, int steps) {
     drift = std::max({drift, std::abs(p.P[i] / start.P[i] - 1.0), std::abs(p.V[i] / start.V[i] - 1.0),
                       (p.u[i] - start.u[i]).norm()});
   return drift;
-}
-
-// Orders between consecutive errors of a halving sequence.
-std::vector<double> orders(const std::vector<double>& e) {
-  std::vector<double> q;
-  for (std::size_t k = 1; k < e.size(); ++k) q.push_back(std::log2(e[k - 1] / e[k]));
-  return q;
 }
 
 template <int D>
