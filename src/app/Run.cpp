@@ -603,7 +603,8 @@ NativeOptions native_options(const ProblemSpec& spec) {
   NativeOptions opt;
   opt.method = scheme_method_from_name(spec.scheme.method);
   opt.limiter = limiter_from_name(spec.scheme.limiter);
-  opt.volume = volume_update_from_name(spec.scheme.volume_update);
+  opt.kernel_volumes = spec.scheme.volume_update == "kernel";
+  opt.volume = opt.kernel_volumes ? VolumeUpdate::Mass : volume_update_from_name(spec.scheme.volume_update);
   opt.conservative = spec.scheme.form == "conservative";
   opt.search = search_method_from_name(spec.scheme.neighbor_search);
   opt.weight = weight_kind_from_string(spec.scheme.wls_weight);

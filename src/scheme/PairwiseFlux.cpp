@@ -235,18 +235,18 @@ class Faces {
 // second SSP-RK2 stage). Returns the number of invalid particles (left as computed).
 template <int D>
 std::int64_t apply(Particles<D>& p, const std::vector<Eos>& materials, const PairwiseScratch<D>& s, double dt,
-                   bool average) {
+                   bool average, bool kernel) {
   std::int64_t invalid = 0;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for reduction(+ : invalid) schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t i = 0; i < n; ++i) {
     const Eos& eos = materials[p.material[i]];
     const double f = dt / p.m[i];
-    double V = s.V1[i] + f * s.rate_vol[i];
+    double V = kernel ? s.kernel_scale[i] / (p.m[i] * s.omega[i]) : s.V1[i] + f * s.rate_vol[i];
     Vec<D> u = s.u1[i] + f * s.rate_mom[i];
     double E = internal_energy(eos, s.P1[i], s.V1[i]) + 0.5 * s.u1[i].squaredNorm() + f * s.rate_E[i];
     if (average) {
-      V = 0.5 * (V + s.V0[i]);
+      if (!kernel) V = 0.5 * (V + s.V0[i]);
       u = 0.5 * (u + s.u0[i]);
       E = 0.5 * (E + internal_energy(eos, s.P0[i], s.V0[i]) + 0.5 * s.u0[i].squaredNorm());
     }
@@ -256,6 +256,27 @@ std::int64_t apply(Particles<D>& p, const std::vector<Eos>& materials, const Pai
     if (!(is_valid_state(eos, p.P[i], V) && u.allFinite())) ++invalid;
   }
   return invalid;
+}
+
+// Kernel sums omega_i = sum_j W(|d_ij| / R_ij) / R_ij^D over the pairs and i itself, at the
+// positions x (particles) and m (mirrors); V omega is what the kernel volumes keep constant.
+template <int D>
+void kernel_sums(const Box<D>& box, double support, const BoundaryImages<D>& mirrors, const PairwiseScratch<D>& s,
+                 const std::vector<Vec<D>>& x, const std::vector<Vec<D>>& m, std::vector<double>& omega) {
+  const std::int64_t n = static_cast<std::int64_t>(x.size());
+  omega.resize(x.size());
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double Ri = support * s.h[i];
+    double sum = 1.0 / std::pow(Ri, D);  // W(0) = 1
+    for (Index j : s.pairs.of(static_cast<std::size_t>(i))) {
+      const bool mirror = j >= n;
+      const double R = 0.5 * support * (s.h[i] + s.h[mirror ? mirrors.source[j - n] : j]);
+      const Vec<D>& xj = mirror ? m[j - n] : x[j];
+      sum += wendland(box.displacement(x[i], xj).norm() / R) / std::pow(R, D);
+    }
+    omega[i] = sum;
+  }
 }
 
 }  // namespace
@@ -296,6 +317,25 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   s.V0 = p.V;
   s.P0 = p.P;
   Faces<D> faces(p, materials, box, boundary, mirrors, o, s);
+  const bool kernel = o.kernel_volumes;
+  if (kernel && s.kernel_scale.size() != n) {
+    kernel_sums<D>(box, o.support, mirrors, s, p.x, mirrors.x, s.omega);
+    s.kernel_scale.resize(n);
+    for (std::size_t i = 0; i < n; ++i) s.kernel_scale[i] = p.m[i] * p.V[i] * s.omega[i];
+  }
+
+  // Kernel volumes: the positions the stage moves to, with its mirrors, and the kernel sums there.
+  auto move = [&](bool average) {
+    s.x_new.resize(n);
+    auto shift = [&](std::size_t i) -> Vec<D> {
+      return average ? Vec<D>(0.5 * dt * (s.w0[i] + s.motion[i])) : Vec<D>(dt * s.motion[i]);
+    };
+    for (std::size_t i = 0; i < n; ++i) s.x_new[i] = box.wrap(s.x0[i] + shift(i));
+    s.mirror_new = mirrors.x;
+    for (std::size_t k = 0; k < mirrors.size(); ++k) s.mirror_new[k] += reflected<D>(mirrors, k, shift(mirrors.source[k]));
+    kernel_sums<D>(box, o.support, mirrors, s, s.x_new, s.mirror_new, s.omega);
+    if (!average) s.w0 = s.motion;
+  };
 
   // One stage from the current state of p; a stage with invalid particles is redone at first
   // order, and particles still invalid keep the stage's start state.
@@ -304,14 +344,15 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     s.V1 = p.V;
     s.P1 = p.P;
     faces.rates(o.order);
-    std::int64_t invalid = apply(p, materials, s, dt, average);
+    if (kernel) move(average);
+    std::int64_t invalid = apply(p, materials, s, dt, average, kernel);
     if (invalid > 0 && o.order != ConservativeOrder::First) {
       counters.lowered_to_first_order += invalid;
       p.u = s.u1;
       p.V = s.V1;
       p.P = s.P1;
       faces.rates(ConservativeOrder::First);
-      invalid = apply(p, materials, s, dt, average);
+      invalid = apply(p, materials, s, dt, average, kernel);
     }
     if (invalid > 0) {
       for (std::size_t i = 0; i < n; ++i) {
@@ -325,6 +366,14 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   };
 
   stage(false);
+  if (kernel) {
+    p.x = s.x_new;
+    if (o.order == ConservativeOrder::First) return counters;
+    s.mirror_x = s.mirror_new;
+    stage(true);
+    p.x = s.x_new;
+    return counters;
+  }
   if (o.order == ConservativeOrder::First) {
     for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.motion[i]);
     return counters;

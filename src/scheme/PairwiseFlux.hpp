@@ -87,6 +87,7 @@ struct PairwiseOptions {
   Limiter limiter = Limiter::VanLeer;
   double support = 2.6;          // R_ij in units of the pair's mean spacing
   double vacuum_pressure = 0.0;  // pressure of free-surface faces
+  bool kernel_volumes = false;   // V from the kernel sums of the positions instead of the volume fluxes
 };
 
 template <int D>
@@ -105,6 +106,9 @@ struct PairwiseScratch {
   std::vector<std::uint8_t> near_surface;  // 0: no; 1: a surface particle; 2, 3: one or two pairs away
   std::vector<Vec<D>> x0, u0, u1;  // positions and velocities at the step's start, velocities at the stage's
   std::vector<double> V0, P0, V1, P1;
+  std::vector<double> omega;         // kernel sums at the stage's new positions
+  std::vector<double> kernel_scale;  // m V omega of each particle at the first step
+  std::vector<Vec<D>> x_new, mirror_new;  // kernel volumes: positions the stage moves to
 };
 
 // Advances x, V, u, P of all particles by dt. `mirrors` are the wall mirrors of the fluid (no

@@ -161,7 +161,9 @@ double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
         const Vec<D> d = box_.displacement(p.x[i], sources_[j]);
         const double r = d.norm();
         const double closing = std::max(0.0, -(velocity(j) - p.u[i]).dot(d) / r);
-        dt = std::min(dt, r / (std::max(ci, sound(j)) + closing));
+        const std::size_t sj = j < static_cast<Index>(n) ? static_cast<std::size_t>(j) : images_.source[j - n];
+        const double gap = options_.kernel_volumes ? std::max(r, 0.5 * (h_[i] + h_[sj])) : r;
+        dt = std::min(dt, gap / (std::max(ci, sound(j)) + closing));
       }
     }
     return cfl * dt;
@@ -214,7 +216,7 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
     const ConservativeOrder order = options_.method == SchemeMethod::Upwind ? ConservativeOrder::First
                                     : options_.method == SchemeMethod::BeamWarmingLimited ? ConservativeOrder::Limited
                                                                                            : ConservativeOrder::BeamWarming;
-    const PairwiseOptions o{order, options_.limiter, options_.support, options_.vacuum_pressure};
+    const PairwiseOptions o{order, options_.limiter, options_.support, options_.vacuum_pressure, options_.kernel_volumes};
     const ConservativeCounters c = pairwise_flux_step<D>(p, materials_, box_, boundary_, images_, o, neighbors_, h_, dt,
                                                          pairwise_scratch_);
     counters_.lowered_to_first_order += c.lowered_to_first_order;

@@ -8,6 +8,8 @@
 #include <cmath>
 #include <cstdio>
 #include <numbers>
+#include <numeric>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -538,6 +540,19 @@ TEST_CASE("Pairwise flux form: uniform states stay uniform at walls and when tra
   const ProblemSpec moving = problem("uniform_2d.toml", {"scheme.form=conservative", "scheme.method=beam_warming_limited",
                                                          "fluid.0.initial.velocity=[30.0, 10.0]"});
   CHECK(uniform_drift<2>(moving, 20) < 1e-12);
+  // Kernel volumes: each particle's kernel sum is calibrated at the first step, and neither a
+  // lattice at rest nor a uniform translation changes it (measured round-off, as above).
+  SECTION("kernel volumes") {
+    const ProblemSpec walls_k = problem("uniform_2d.toml", {"scheme.form=conservative", "boundary.x=wall", "boundary.y=wall",
+                                                            "particles.lattice=square", "scheme.method=beam_warming_limited",
+                                                            "domain.hi=[1.0, 0.9]", "fluid.0.geometry.hi=[1.0, 0.9]",
+                                                            "scheme.volume_update=kernel"});
+    CHECK(uniform_drift<2>(walls_k, 20) < 1e-12);
+    const ProblemSpec moving_k = problem("uniform_2d.toml", {"scheme.form=conservative", "scheme.method=beam_warming_limited",
+                                                             "fluid.0.initial.velocity=[30.0, 10.0]",
+                                                             "scheme.volume_update=kernel"});
+    CHECK(uniform_drift<2>(moving_k, 20) < 1e-12);
+  }
 }
 
 TEST_CASE("Pairwise flux form conserves volume, momentum and energy to round-off", "[multid][conservative]") {
@@ -614,6 +629,69 @@ TEST_CASE("Noh 2D, conservative form: the shocked gas reaches the exact density"
   CHECK(post > 13.5);
   CHECK(post < 17.0);
   CHECK(std::abs(ahead / (1.0 + 0.6 / 0.33) - 1.0) < 0.05);  // the pre-shock compression 1 + t/r
+}
+
+namespace {
+
+struct BlastMeasures {
+  double l1_rho, l1_P, l1_u;
+  double shock_mean, shock_min, shock_max;  // outermost r with rho > 1.5 in each of 32 sectors
+  double energy_change;                     // relative change of the total energy
+  std::int64_t kept_old_state, steps;
+  std::size_t particles;
+  double seconds_per_step;
+};
+
+BlastMeasures sedov_blast(double h) {
+  const ProblemSpec spec = problem("sedov_2d.toml", {fmt::format("particles.spacing={}", h)});
+  const Scene<2> start = build_scene<2>(spec);
+  const double e0 = totals<2>(start, start.particles).energy;
+  const RunResult<2> r = run_to_end<2>(spec);
+  const Particles<2>& p = r.particles;
+  BlastMeasures m{};
+  m.l1_rho = l1_density<2>(spec, p);
+  m.l1_P = l1_against_reference<2>(spec, p, [&](std::size_t i, const auto& ref) { return std::abs(p.P[i] - ref.pressure); });
+  m.l1_u = l1_against_reference<2>(spec, p, [&](std::size_t i, const auto& ref) { return (p.u[i] - ref.velocity).norm(); });
+  m.energy_change = std::abs(totals<2>(start, p).energy / e0 - 1.0);
+  std::array<double, 32> outer{};
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (1.0 / p.V[i] <= 1.5) continue;
+    const double angle = std::atan2(p.x[i][1], p.x[i][0]) + std::numbers::pi;
+    const auto k = std::min<std::size_t>(31, static_cast<std::size_t>(angle / (2.0 * std::numbers::pi) * 32.0));
+    outer[k] = std::max(outer[k], p.x[i].norm());
+  }
+  m.shock_min = *std::min_element(outer.begin(), outer.end());
+  m.shock_max = *std::max_element(outer.begin(), outer.end());
+  m.shock_mean = std::accumulate(outer.begin(), outer.end(), 0.0) / 32.0;
+  m.kept_old_state = r.counters.kept_old_state;
+  m.steps = r.counters.steps;
+  m.particles = p.size();
+  m.seconds_per_step = r.seconds_per_step;
+  std::printf("sedov h = %.3f: N = %zu, %lld steps, %.3f s/step; L1 rho %.4f, P %.5f, u %.5f; shock r mean %.4f "
+              "(exact 1.0040), min %.4f, max %.4f; energy change %.1e; %lld lowered to first order\n",
+              h, m.particles, static_cast<long long>(m.steps), m.seconds_per_step, m.l1_rho, m.l1_P, m.l1_u,
+              m.shock_mean, m.shock_min, m.shock_max, m.energy_change,
+              static_cast<long long>(r.counters.lowered_to_first_order));
+  return m;
+}
+
+}  // namespace
+
+TEST_CASE("Sedov 2D, kernel volumes: the blast conserves energy and reaches the exact shock", "[multid][conservative]") {
+  // sedov_2d.toml at h = 0.04 (3600 particles, E = 1 in the 4 central particles), t = 1: exact
+  // shock at R = 1.004 with rho = 6 behind it. Measured: L1 rho 0.210, P 0.0154, u 0.0310; shock
+  // (outermost rho > 1.5 per sector) mean 1.028, 1.002 ... 1.082 over 32 sectors; 76 steps.
+  const BlastMeasures m = sedov_blast(0.04);
+  CHECK(m.kept_old_state == 0);
+  CHECK(m.energy_change < 1e-12);  // pairwise exchanges: round-off only
+  // The front is smeared over about two spacings (0.08 = 8 % of R) ahead of the exact position.
+  CHECK(std::abs(m.shock_mean / 1.004 - 1.0) < 0.05);
+  CHECK(m.shock_min > 0.95);
+  CHECK(m.shock_max < 1.12);
+  // Measured values plus 20 %: a regression guard; the rates are the slow test's.
+  CHECK(m.l1_rho < 0.25);
+  CHECK(m.l1_P < 0.0185);
+  CHECK(m.l1_u < 0.037);
 }
 
 TEST_CASE("Shocks in 2D/3D, conservative form: Sod along the diagonal and in 3D, Noh, at the 1D rates", "[multid][conservative][slow]") {

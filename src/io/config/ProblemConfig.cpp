@@ -367,14 +367,19 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.scheme.method = sch.choice("method", scheme_method_names(), "Spatial/temporal scheme.");
   p.scheme.limiter = sch.choice("limiter", limiter_names(), "van_leer", "Flux limiter of beam_warming_limited.");
   p.scheme.volume_update =
-      sch.choice("volume_update", {"characteristic", "mass"}, "characteristic",
-                 "How V advances: the paper's characteristic (isentropic) form, or mass conservation V_t = V u_x.");
+      sch.choice("volume_update", {"characteristic", "mass", "kernel"}, "characteristic",
+                 "How V advances: the paper's characteristic (isentropic) form, or mass conservation V_t = V u_x; "
+                 "conservative form in 2D/3D: kernel takes V from the kernel sums of the positions instead of "
+                 "the volume fluxes (the other values keep the fluxes).");
   p.scheme.form = sch.choice("form", {"particle", "conservative"}, "particle",
                              "particle: the LP scheme of METHOD.md (WLS derivatives, sweeps); conservative (planar): "
                              "flux form between consecutive particles (1D) or neighbouring pairs (2D, 3D), for shocks.");
   if (p.scheme.form == "conservative") {
     sch.require(p.geometry_alpha == 0, "form", "\"conservative\" is planar only (domain.geometry = \"planar\")");
   }
+  if (p.scheme.volume_update == "kernel")
+    sch.require(p.scheme.form == "conservative" && dim > 1, "volume_update",
+                "\"kernel\" belongs to the conservative form in 2D and 3D (scheme.form = \"conservative\")");
   p.scheme.neighbor_search = sch.choice("neighbor_search", neighbor_search_names(), "automatic", "Neighbour search structure.");
   p.scheme.wls_weight = sch.choice("wls_weight", wls_weight_names(), "uniform", "Weight of the WLS fits.");
   p.scheme.support = sch.number("support", dim == 1 ? 3.1 : 2.6, "Neighbour search radius in units of spacing.");
