@@ -32,8 +32,8 @@ constexpr std::size_t leaf_size = 16;
 template <int D>
 struct KdTree<D>::Tree {
   Box<D> box;
-  double radius2 = 0.0;
-  double search_radius = 0.0;  // radius plus slack: nanoflann keeps only distance2 < its radius
+  double radius = 0.0;
+  double scale = 0.0;  // largest coordinate magnitude: the search radius's slack (nanoflann keeps only distance2 < its radius)
   std::vector<Vec<D>> points;  // sources, wrapped into the box on periodic axes
   PointCloud<D> cloud{points};
   NanoflannTree<D> index{D, cloud,
@@ -55,23 +55,31 @@ void KdTree<D>::build(std::span<const Vec<D>> sources, const Box<D>& box, double
   check_search_radius(box, radius);
   Tree& t = *tree_;
   t.box = box;
-  t.radius2 = radius * radius;
   t.points.resize(sources.size());
   double scale = std::max(box.lo.cwiseAbs().maxCoeff(), box.hi.cwiseAbs().maxCoeff());
   for (std::size_t i = 0; i < sources.size(); ++i) {
     t.points[i] = box.wrap(sources[i]);
     scale = std::max(scale, t.points[i].cwiseAbs().maxCoeff());
   }
-  t.search_radius = radius + search_slack(radius, scale);
+  t.radius = radius;
+  t.scale = scale;
   if (!t.points.empty()) t.index.buildIndex();
 }
 
 template <int D>
 void KdTree<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& found,
                       std::vector<std::pair<std::uint32_t, double>>& scratch) const {
+  query(q, tree_->radius, exclude, found, scratch);
+}
+
+template <int D>
+void KdTree<D>::query(const Vec<D>& q, double radius, Index exclude, std::vector<Neighbor>& found,
+                      std::vector<std::pair<std::uint32_t, double>>& scratch) const {
   found.clear();
   const Tree& t = *tree_;
   if (t.points.empty()) return;
+  const double radius2 = radius * radius;
+  const double search_radius = radius + search_slack(radius, t.scale);
 
   // Shifts of the query along each axis: none, and one box length across each periodic face
   // that the search sphere reaches.
@@ -84,13 +92,13 @@ void KdTree<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& fou
     n_shift[k] = 1;
     if (t.box.periodic[k]) {
       const double L = t.box.hi[k] - t.box.lo[k];
-      if (qw[k] - t.box.lo[k] <= t.search_radius) shift[k][n_shift[k]++] = L;
-      if (t.box.hi[k] - qw[k] <= t.search_radius) shift[k][n_shift[k]++] = -L;
+      if (qw[k] - t.box.lo[k] <= search_radius) shift[k][n_shift[k]++] = L;
+      if (t.box.hi[k] - qw[k] <= search_radius) shift[k][n_shift[k]++] = -L;
     }
     n_images *= n_shift[k];
   }
 
-  const double search_radius2 = t.search_radius * t.search_radius;
+  const double search_radius2 = search_radius * search_radius;
   const nanoflann::SearchParams unsorted(0, 0.0f, false);
   std::array<int, D> m{};
   while (true) {
@@ -100,7 +108,7 @@ void KdTree<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& fou
     for (const auto& [j, ignored] : scratch) {
       // The exact test is the cell list's, on the unshifted query: identical lists.
       const double d2 = squared_distance(t.box, q, t.points[j]);
-      if (d2 <= t.radius2 && static_cast<Index>(j) != exclude) found.push_back({static_cast<Index>(j), d2});
+      if (d2 <= radius2 && static_cast<Index>(j) != exclude) found.push_back({static_cast<Index>(j), d2});
     }
     int k = 0;
     for (; k < D; ++k) {

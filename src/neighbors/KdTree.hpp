@@ -31,6 +31,9 @@ class KdTree {
   // (pass -1 to keep all). `scratch` holds nanoflann's raw candidates between calls.
   void query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& found,
              std::vector<std::pair<std::uint32_t, double>>& scratch) const;
+  // The same within `radius` instead of the build radius (radius <= the build radius).
+  void query(const Vec<D>& q, double radius, Index exclude, std::vector<Neighbor>& found,
+             std::vector<std::pair<std::uint32_t, double>>& scratch) const;
 
  private:
   struct Tree;

@@ -79,6 +79,50 @@ SearchMethod NeighborSearch<D>::find(std::span<const Vec<D>> sources, std::span<
 }
 
 template <int D>
+void NeighborSearch<D>::find_pairs(std::span<const Vec<D>> sources, std::size_t n_queries, std::span<const double> radii,
+                                   const Box<D>& box, NeighborList& list) {
+  if (n_queries > sources.size() || radii.size() != sources.size())
+    throw std::invalid_argument("find_pairs: " + std::to_string(n_queries) + " queries, " + std::to_string(radii.size()) +
+                                " radii for " + std::to_string(sources.size()) + " sources");
+  const std::size_t m = sources.size();
+  if (m == 0) {
+    list.offsets.assign(1, 0);
+    list.indices.clear();
+    return;
+  }
+  tree_.build(sources, box, *std::max_element(radii.begin(), radii.end()));
+  // Own-radius lists of all sources, then each pair added to the side whose radius missed it.
+  NeighborList own;
+  const int threads = threads_for(m / 4);
+  if (parts_.size() < static_cast<std::size_t>(threads)) parts_.resize(threads);
+  fill_rows(m, {}, threads,
+            [&](std::size_t i, int t, std::vector<Index>& out) {
+              Part& part = parts_[t];
+              tree_.query(sources[i], radii[i], static_cast<Index>(i), part.found, part.scratch);
+              for (const auto& f : part.found) out.push_back(f.index);
+            },
+            own, rows_);
+  std::vector<std::vector<Index>> added(n_queries);
+  for (std::size_t i = 0; i < m; ++i)
+    for (Index j : own.of(i)) {
+      const auto js = static_cast<std::size_t>(j);
+      if (js >= n_queries) continue;
+      const double r = radii[js];
+      if (squared_distance(box, sources[js], sources[i]) > r * r) added[js].push_back(static_cast<Index>(i));
+    }
+  list.offsets.assign(1, 0);
+  list.indices.clear();
+  for (std::size_t i = 0; i < n_queries; ++i) {
+    const auto row = own.of(i);
+    const std::size_t start = list.indices.size();
+    list.indices.insert(list.indices.end(), row.begin(), row.end());
+    list.indices.insert(list.indices.end(), added[i].begin(), added[i].end());
+    std::sort(list.indices.begin() + static_cast<std::ptrdiff_t>(start), list.indices.end());
+    list.offsets.push_back(static_cast<Index>(list.indices.size()));
+  }
+}
+
+template <int D>
 NeighborList find_neighbors(std::span<const Vec<D>> sources, std::span<const Vec<D>> queries,
                             const Box<D>& box, double radius, SearchMethod method,
                             bool queries_are_sources) {

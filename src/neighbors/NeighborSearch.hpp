@@ -52,6 +52,14 @@ class NeighborSearch {
                     const Box<D>& box, double radius, SearchMethod method,
                     bool queries_are_sources, NeighborList& list);
 
+  // Pairs with |x_i - x_j| <= max(r_i, r_j) for the first n_queries sources i (self excluded),
+  // j any source, by the kd-tree: every source is queried within its own radius r, and a source
+  // beyond the queries adds itself to the lists of the queries it finds. Rows sorted by index.
+  // One radius for all (the largest) made every particle of Sedov's shell gather the candidates
+  // of its rarefied centre.
+  void find_pairs(std::span<const Vec<D>> sources, std::size_t n_queries, std::span<const double> radii,
+                  const Box<D>& box, NeighborList& list);
+
  private:
   template <class QueryInto>
   void gather_in_cell_order(QueryInto&& query_into, NeighborList& list);

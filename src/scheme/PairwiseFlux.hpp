@@ -55,16 +55,27 @@
 // Time: SSP-RK2 (Heun) with the faces rebuilt at the stage's positions, so the geometry is
 // second order in time too. First order: face states are the particle states, forward Euler.
 //
-// Known weakness (open): A_ij shrinks with |d_ij|, and m V is advanced by the fluxes rather than
-// measured from positions, so nothing resists two particles that drift together: in long shear
-// flows and behind strong shocks pairs clump until one is crushed. The Yee vortex fails at
-// t = 1.4-1.9 (64^2, 128^2; CFL 0.25 and first order alike: not the reconstruction or dt), with
-// 30 particles closer than h/2 to a neighbour and densities 0.45 ... 4094 in its last good state;
+// Known weakness: A_ij shrinks with |d_ij|, and with m V advanced by the fluxes (not measured
+// from positions) nothing resists two particles that drift together: in long shear flows and
+// behind strong shocks pairs clump until one is crushed. The Yee vortex fails at t = 1.4-1.9
+// (64^2, 128^2; CFL 0.25 and first order alike: not the reconstruction or dt), with 30
+// particles closer than h/2 to a neighbour and densities 0.45 ... 4094 in its last good state;
 // Sedov fails at t = 0.19 (h = 0.04). Tried without success: faces from each particle's own
 // radius (Hopkins' gather form; Sedov failed at t = 0.088), weighting the motion correction by
 // |A| / |d| (Yee failed earlier), the Galilean-invariant volume rate B_i . u_i inside the fluid
-// (Sedov's dt collapsed at t = 0.105). Volumes measured from positions (as MFM's kernel volumes)
-// or a regularising drift of the positions are the candidates.
+// (Sedov's dt collapsed at t = 0.105), a floor on the face area of close pairs.
+//
+// Kernel volumes (PairwiseOptions::kernel_volumes): V_i = c_i / (m_i omega_i), omega_i the
+// Wendland sum over the pairs (radius R_ij) and i itself at the positions, c_i = m V omega at
+// the first step (the initial state is kept exactly; this needs the particle order to stay
+// fixed during a run, as it does). Pairs driven together raise their density and pressure, so
+// the volume cannot collapse; mass, momentum and energy stay conserved, the total volume does
+// not. Sedov then runs and converges (L1 rho orders 1.2-1.4). Blast shells still bring pairs to
+// close range (dozens within h/2 at h = 0.04, one to 1e-14), where the distance-based time step
+// collapsed: with kernel volumes a close pair is not singular, so its time step uses the pair's
+// mean spacing. Volumes tracked by the ratio omega(start) / omega(end) of each step instead
+// drifted: Sedov's total volume doubled by t = 1 (the self term dominates a rarefied particle's
+// sum) and its pressure fell tenfold.
 #include <array>
 #include <cstdint>
 #include <span>

@@ -97,9 +97,18 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   const std::span<const Vec<D>> x(sources_);
   {
     const ScopedSeconds timed(seconds_.neighbors);
+    if (options_.conservative) {
+      // The flux form uses pairs within support (h_i + h_j) / 2 only: each particle and mirror
+      // within its own support * h (so the pairs within support * max(h_i, h_j)). Its time step
+      // comes from these pairs (stable_dt), not from l_min.
+      radii_.resize(x.size());
+      for (std::size_t i = 0; i < x.size(); ++i)
+        radii_[i] = std::min(radius, options_.support * h_[i < p.size() ? i : images_.source[i - p.size()]]);
+      search_.find_pairs(x, p.size(), radii_, box_, neighbors_);
+      search_used_ = SearchMethod::KdTree;
+      return;
+    }
     search_used_ = search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
-    // The flux form's time step comes from its neighbour pairs (stable_dt), not from l_min.
-    if (options_.conservative) return;
     double l_min = std::numeric_limits<double>::infinity();
     const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for reduction(min : l_min) schedule(static) if (n >= kMinParallelParticles)

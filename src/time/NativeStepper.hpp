@@ -93,6 +93,7 @@ class NativeStepper {
   BoundaryImages<D> images_;
   NeighborSearch<D> search_;  // keeps its cell lists / tree buffers between steps
   NeighborList neighbors_;
+  std::vector<double> radii_;  // flux form: each source's search radius
   std::vector<Vec<D>> sources_;           // fluid positions followed by image positions
   std::vector<double> uk_, P_, V_;        // fields over the sources
   std::vector<double> h_;                 // local spacing per fluid particle, from prepare()

@@ -694,6 +694,20 @@ TEST_CASE("Sedov 2D, kernel volumes: the blast conserves energy and reaches the 
   CHECK(m.l1_u < 0.037);
 }
 
+TEST_CASE("Sedov 2D, kernel volumes: density, pressure and velocity converge", "[multid][conservative][slow]") {
+  // h = 0.04, 0.02 (3600, 14400 particles; 80, 163 steps): L1 rho 0.210, 0.0893 (order 1.23),
+  // P 0.0155, 0.0060 (1.38), u 0.031, 0.0116 (1.41). A shock caps the rate at 1; more than 1 here
+  // is the coarse run's unresolved shell. Asserted >= 0.9: first order with a margin of 0.1 for
+  // the scatter of a blast that starts in 4 and 16 particles.
+  const BlastMeasures coarse = sedov_blast(0.04), fine = sedov_blast(0.02);
+  CHECK(fine.kept_old_state == 0);
+  CHECK(fine.energy_change < 1e-12);
+  CHECK(std::log2(coarse.l1_rho / fine.l1_rho) >= 0.9);
+  CHECK(std::log2(coarse.l1_P / fine.l1_P) >= 0.9);
+  CHECK(std::log2(coarse.l1_u / fine.l1_u) >= 0.9);
+  CHECK(std::abs(fine.shock_mean / 1.004 - 1.0) < std::abs(coarse.shock_mean / 1.004 - 1.0));
+}
+
 TEST_CASE("Shocks in 2D/3D, conservative form: Sod along the diagonal and in 3D, Noh, at the 1D rates", "[multid][conservative][slow]") {
   SECTION("Sod 2D along x, three resolutions") {
     const std::vector<double> e = density_errors<2>("sod_2d.toml", {0.01, 0.005, 0.0025});
