@@ -679,8 +679,8 @@ BlastMeasures sedov_blast(double h) {
 
 TEST_CASE("Sedov 2D, kernel volumes: the blast conserves energy and reaches the exact shock", "[multid][conservative]") {
   // sedov_2d.toml at h = 0.04 (3600 particles, E = 1 in the 4 central particles), t = 1: exact
-  // shock at R = 1.004 with rho = 6 behind it. Measured: L1 rho 0.210, P 0.0154, u 0.0310; shock
-  // (outermost rho > 1.5 per sector) mean 1.028, 1.002 ... 1.082 over 32 sectors; 76 steps.
+  // shock at R = 1.004 with rho = 6 behind it. Measured: L1 rho 0.210, P 0.0155, u 0.0309; shock
+  // (outermost rho > 1.5 per sector) mean 1.028, 1.002 ... 1.081 over 32 sectors; 80 steps.
   const BlastMeasures m = sedov_blast(0.04);
   CHECK(m.kept_old_state == 0);
   CHECK(m.energy_change < 1e-12);  // pairwise exchanges: round-off only
@@ -695,10 +695,12 @@ TEST_CASE("Sedov 2D, kernel volumes: the blast conserves energy and reaches the 
 }
 
 TEST_CASE("Sedov 2D, kernel volumes: density, pressure and velocity converge", "[multid][conservative][slow]") {
-  // h = 0.04, 0.02 (3600, 14400 particles; 80, 163 steps): L1 rho 0.210, 0.0893 (order 1.23),
-  // P 0.0155, 0.0060 (1.38), u 0.031, 0.0116 (1.41). A shock caps the rate at 1; more than 1 here
-  // is the coarse run's unresolved shell. Asserted >= 0.9: first order with a margin of 0.1 for
-  // the scatter of a blast that starts in 4 and 16 particles.
+  // h = 0.04, 0.02 (3600, 14400 particles; 80, 159 steps): L1 rho 0.210, 0.0861 (order 1.28),
+  // P 0.0155, 0.0059 (1.39), u 0.031, 0.0114 (1.44); mean shock radius 1.028, 1.013 (exact
+  // 1.004). A shock caps the rate at 1; more than 1 here is the coarse run's unresolved shell.
+  // Asserted >= 0.9: first order with a margin of 0.1 for the scatter of a blast that starts in
+  // 4 and 16 particles. (At h = 0.01: rho 0.0410, P 0.0026, u 0.0097: the velocity stalls in the
+  // few rarefied particles of the hot centre, README.)
   const BlastMeasures coarse = sedov_blast(0.04), fine = sedov_blast(0.02);
   CHECK(fine.kept_old_state == 0);
   CHECK(fine.energy_change < 1e-12);

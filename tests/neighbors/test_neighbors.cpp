@@ -214,6 +214,36 @@ TEMPLATE_TEST_CASE_SIG("separate query and source sets", "[neighbors]", ((int D)
   }
 }
 
+TEMPLATE_TEST_CASE_SIG("find_pairs: each pair within the larger of its two radii", "[neighbors]", ((int D), D), 2, 3) {
+  // Clustered points (1000x density contrast) with radii that follow the local spacing, as the
+  // flux form's support * h does, and a tail of sources that are not queries (the wall mirrors):
+  // query i's row must be {j != i : |x_i - x_j| <= max(r_i, r_j)}, sorted by index.
+  const std::size_t n = D == 2 ? 1200 : 900, n_queries = n - n / 6;
+  const std::vector<Vec<D>> x = clustered_points<D>(n, 17);
+  std::mt19937_64 rng(5);
+  std::uniform_real_distribution<double> u(0.5, 2.0);
+  const double base = radius_for(D, n, 12.0);
+  for (const auto& periodic : periodicity_cases<D>()) {
+    const Box<D> box = unit_box<D>(periodic);
+    std::vector<double> radii(n);
+    for (std::size_t i = 0; i < n; ++i) radii[i] = std::min(0.45, base * u(rng) * (i % 10 == 0 ? 3.0 : 0.3));
+    NeighborList want;
+    for (std::size_t i = 0; i < n_queries; ++i) {
+      for (std::size_t j = 0; j < n; ++j) {
+        const double r = std::max(radii[i], radii[j]);
+        if (j != i && squared_distance(box, x[i], box.wrap(x[j])) <= r * r) want.indices.push_back(static_cast<Index>(j));
+      }
+      want.offsets.push_back(static_cast<Index>(want.indices.size()));
+    }
+    NeighborSearch<D> search;
+    NeighborList got;
+    search.find_pairs(x, n_queries, radii, box, got);
+    INFO("D = " << D << ", periodic " << periodic[0] << periodic[1]);
+    CHECK(first_difference(got, want) == "");
+    CHECK(mean_neighbours(want) > 3.0);
+  }
+}
+
 TEST_CASE("points at exactly the radius are neighbours, across periodic faces too", "[neighbors]") {
   // All coordinates and distances are exact in binary.
   const std::vector<Vec<2>> x = {Vec<2>(0.0, 0.0), Vec<2>(0.25, 0.0), Vec<2>(0.75, 0.0),
