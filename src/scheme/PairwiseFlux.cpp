@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <variant>
 
 #include <Eigen/LU>
@@ -318,10 +319,13 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   s.P0 = p.P;
   Faces<D> faces(p, materials, box, boundary, mirrors, o, s);
   const bool kernel = o.kernel_volumes;
-  if (kernel && s.kernel_scale.size() != n) {
+  if (kernel && s.kernel_scale.empty()) {
     kernel_sums<D>(box, o.support, mirrors, s, p.x, mirrors.x, s.omega);
     s.kernel_scale.resize(n);
     for (std::size_t i = 0; i < n; ++i) s.kernel_scale[i] = p.m[i] * p.V[i] * s.omega[i];
+    s.kernel_ids = p.id;
+  } else if (kernel && s.kernel_ids != p.id) {
+    throw std::logic_error("pairwise_flux_step: kernel volumes need the particles of the first step, in its order");
   }
 
   // Kernel volumes: the positions the stage moves to, with its mirrors, and the kernel sums there.

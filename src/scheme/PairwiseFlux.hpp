@@ -119,6 +119,7 @@ struct PairwiseScratch {
   std::vector<double> V0, P0, V1, P1;
   std::vector<double> omega;         // kernel sums at the stage's new positions
   std::vector<double> kernel_scale;  // m V omega of each particle at the first step
+  std::vector<std::int64_t> kernel_ids;  // the particles' ids then
   std::vector<Vec<D>> x_new, mirror_new;  // kernel volumes: positions the stage moves to
 };
 
