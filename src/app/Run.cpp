@@ -304,8 +304,11 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     step_last_good = step;
     const std::int64_t kept_before = stepper.counters().kept_old_state;
     t0 = Clock::now();
+    const double operators_before = stepper.seconds().operators;  // built in step(), once dt is known
     stepper.step(p, dt);
-    t_step += seconds_since(t0);
+    const double operators = stepper.seconds().operators - operators_before;
+    t_step += seconds_since(t0) - operators;
+    t_prepare += operators;
     t = lands ? t_target : t + dt;
     ++step;
     if (const long bad = first_bad_particle(p, scene.materials); bad >= 0) {

@@ -118,24 +118,62 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     }
     l_min_ = l_min;
   }
-  const NeighborList& nl = neighbors_;
+}
 
+// The operators of the sweeps, built once dt is known. In 2D/3D the operators of axis a are
+// built at the positions moved by dt/2 along the other axes (x_k + dt/2 u_k, k != a; images
+// with their extended velocities): the sweeps' second-order terms are the 1D ones, which
+// carry the deformation along their own axis (through V) but not the turning of the stencils
+// by the transverse shear, -(du_k/dx_a)(df/dx_k) in the time derivative of df/dx_a; building
+// the operators at the half step puts dt/2 of it into the first-order term. Without it
+// Beam-Warming's error had a first-order time term: Yee (t = 0.3, CFL 0.5) L1(rho) orders 1.82,
+// 1.42, 1.19 from 32^2 to 256^2, against 2.28, 2.10, 1.77 with it.
+template <int D>
+void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
   const ScopedSeconds timed(seconds_.operators);
+  const NeighborList& nl = neighbors_;
   const int order = spatial_order(options_.method);
   counters_.order_used = {};
-  // All one-sided stencils of one order in one pass, so candidates are gathered once per particle.
   const std::vector<Stencil> stencils = one_sided_stencils(D);
-  auto build = [&](int q, std::vector<WlsOperators<D>>& into) {
+  auto build = [&](std::span<const Vec<D>> at, int q, std::span<const Stencil> sets,
+                   std::vector<WlsOperators<D>>& into) {
     WlsOptions o;
     o.weight = options_.weight;
     o.order = q;
     o.second_derivatives = q >= 2;
     o.axis_rows_only = true;  // a sweep along axis a applies only d/dx_a and d2/dx_a^2
-    build_operator_sets<D>(x, nl, box_, o, stencils, into, build_scratch_);
+    build_operator_sets<D>(at, nl, box_, o, sets, into, build_scratch_);
     counters_.operator_builds += static_cast<std::int64_t>(into.size());
   };
-  build(1, first_);
-  if (builds_second_order_operators()) build(2, second_);
+  const bool second = builds_second_order_operators();
+  if constexpr (D == 1) {
+    build(sources_, 1, stencils, first_);
+    if (second) build(sources_, 2, stencils, second_);
+  } else {
+    const std::size_t n = p.size(), m = sources_.size();
+    velocity_.resize(D);
+    for (int k = 0; k < D; ++k) {
+      velocity_[k].resize(m);
+      for (std::size_t i = 0; i < n; ++i) velocity_[k][i] = p.u[i][k];
+      if (has_images_) extend_velocity<D>(images_, std::span<const double>(velocity_[k].data(), n), k, velocity_[k]);
+    }
+    first_.resize(stencils.size());
+    if (second) second_.resize(stencils.size());
+    for (int a = 0; a < D; ++a) {
+      moved_.assign(sources_.begin(), sources_.end());
+      for (std::size_t i = 0; i < m; ++i)
+        for (int k = 0; k < D; ++k)
+          if (k != a) moved_[i][k] += 0.5 * dt * velocity_[k][i];
+      const std::span<const Stencil> axis_sets(stencils.data() + 2 * a, 2);
+      auto into = [&](int q, std::vector<WlsOperators<D>>& all) {
+        build(moved_, q, axis_sets, axis_operators_);
+        std::swap(all[2 * a], axis_operators_[0]);
+        std::swap(all[2 * a + 1], axis_operators_[1]);
+      };
+      into(1, first_);
+      if (second) into(2, second_);
+    }
+  }
   for (const auto& ops : order >= 2 ? second_ : first_) {
     const auto hist = count_orders<D>(ops);
     for (int q = 0; q < 5; ++q) counters_.order_used[q] += static_cast<std::int64_t>(hist[q]);
@@ -234,6 +272,9 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
     ++counters_.steps;
     return;
   }
+  double operator_seconds = seconds_.operators;  // timed as operators, not as the update
+  build_operators(p, dt);
+  operator_seconds = seconds_.operators - operator_seconds;
   const bool radial = options_.geometry_alpha != 0;
   if (radial) radial_source(p, 0.5 * dt);
   u_old_.assign(p.u.begin(), p.u.end());
@@ -265,7 +306,7 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
     ++counters_.sweeps;
   }
   seconds_.images += extension_seconds;
-  seconds_.update -= extension_seconds;
+  seconds_.update -= extension_seconds + operator_seconds;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t i = 0; i < n; ++i) p.x[i] = box_.wrap(p.x[i] + 0.5 * dt * (u_old_[i] + p.u[i]));

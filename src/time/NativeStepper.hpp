@@ -54,12 +54,13 @@ class NativeStepper {
   NativeStepper(const Box<D>& box, const BoundaryKinds<D>& boundary, std::vector<Eos> materials,
                 const NativeOptions& options);
 
-  // Builds neighbour lists and operators at the current positions; call before each step.
+  // Builds neighbour lists (and images) at the current positions; call before each step.
   void prepare(const Particles<D>& p);
   // dt = cfl * l_min / max(c, |u|), l_min the smallest interparticle distance (from prepare());
   // 2D/3D conservative form: cfl * min over neighbour pairs of |d_ij| / (max(c_i, c_j) + closing speed).
   double stable_dt(const Particles<D>& p, double cfl) const;
-  // Advances by dt with the operators of the last prepare().
+  // Advances by dt from the neighbours of the last prepare() (the particle form builds its
+  // operators here: they depend on dt, see build_operators).
   void step(Particles<D>& p, double dt);
 
   const StepCounters& counters() const { return counters_; }
@@ -74,6 +75,7 @@ class NativeStepper {
 
  private:
   void extend_fields(const Particles<D>& p, int axis);
+  void build_operators(const Particles<D>& p, double dt);
   void radial_source(Particles<D>& p, double dt);
 
   Box<D> box_;
@@ -86,6 +88,9 @@ class NativeStepper {
   std::optional<SearchMethod> search_used_;
   // In the order of one_sided_stencils(D): x+, x-, y+, ...; built in place, storage reused.
   std::vector<WlsOperators<D>> first_, second_;
+  std::vector<WlsOperators<D>> axis_operators_;  // one axis's pair while building
+  std::vector<std::vector<double>> velocity_;    // velocity components over the sources
+  std::vector<Vec<D>> moved_;                    // sources moved by dt/2 across one axis
   OperatorBuildScratch<D> build_scratch_;
   SweepScratch scratch_;
   ConservativeScratch conservative_scratch_;

@@ -389,17 +389,14 @@ TEST_CASE("Riemann keys: normal and axis exclude each other, normal is normalise
 }
 
 // (b) Yee vortex (problems/yee_vortex_2d.toml, advected with (1, 1)) at t = 0.3, 32^2 .. 128^2
-// particles. The time error of the split scheme dominates on the finer lattices at the problem's
-// CFL 0.5: beam_warming 1.936e-3, 5.639e-4, 1.960e-4, 7.81e-5 to 256^2 (orders 1.78, 1.52, 1.33);
-// at CFL 0.25 orders 1.95, 1.78 (limited 1.92, 1.66); at CFL 0.125 beam_warming 2.076e-3,
-// 5.049e-4, 1.327e-4 (2.04, 1.93), limited 1.253e-3, 3.075e-4, 8.23e-5 (2.03, 1.90). So the
-// spatial order is 2; the shortfall at CFL 0.5 is a time error that falls with dt, but not as
-// fast as the spatial one (its source, perhaps the cross terms d/dt P_x = ... - v_x P_y that the
-// per-direction dt/2 correction lacks, is not found yet). The test asks the brief's 1.7 at CFL
-// 0.125 for both schemes, and at CFL 0.5 the measured level (every doubling gains >= 1.2);
-// no invalid states anywhere.
-TEST_CASE("Yee vortex: L1 of density falls at order >= 1.7 once dt is small (CFL 0.125)", "[multid][slow]") {
-  for (const auto& [cfl, least_order] : {std::pair{"0.125", 1.7}, std::pair{"0.5", 1.2}}) {
+// particles. Until each axis's operators were built at the positions moved by dt/2 across it
+// (NativeStepper::build_operators: the transverse shear's term -(du_k/dx_a)(df/dx_k) of the time
+// derivative of df/dx_a), a time error dominated at CFL 0.5: beam_warming orders 1.78, 1.52, 1.33
+// to 256^2, 1.7 only at CFL 0.125. Now, CFL 0.5: beam_warming 1.103e-3, 2.257e-4, 5.267e-5
+// (2.29, 2.10; 1.577e-5 at 256^2, 1.74), limited 9.34e-4, 2.17e-4, 5.75e-5 (2.11, 1.92); CFL
+// 0.125: beam_warming 2.38, 2.33, limited 2.18, 2.08. No invalid states anywhere.
+TEST_CASE("Yee vortex: L1 of density falls at order >= 1.7 at CFL 0.5 and 0.125", "[multid][slow]") {
+  for (const auto& [cfl, least_order] : {std::pair{"0.125", 1.7}, std::pair{"0.5", 1.7}}) {
     for (const char* m : {"beam_warming", "beam_warming_limited"}) {
       std::vector<double> e;
       for (const double h : {0.3125, 0.15625, 0.078125}) {
