@@ -607,6 +607,7 @@ NativeOptions native_options(const ProblemSpec& spec) {
   opt.method = scheme_method_from_name(spec.scheme.method);
   opt.limiter = limiter_from_name(spec.scheme.limiter);
   opt.kernel_volumes = spec.scheme.volume_update == "kernel";
+  opt.shear_dissipation = spec.scheme.shear_dissipation;
   opt.volume = opt.kernel_volumes ? VolumeUpdate::Mass : volume_update_from_name(spec.scheme.volume_update);
   opt.conservative = spec.scheme.form == "conservative";
   opt.search = search_method_from_name(spec.scheme.neighbor_search);

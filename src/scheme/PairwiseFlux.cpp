@@ -141,6 +141,8 @@ class Faces {
     double area;    // |A|
     Vec<D> n;       // A / |A|
     FaceFlux flux;  // velocities along n
+    Vec<D> shear;   // tangential force on lo (on hi: its negative)
+    Vec<D> u_t;     // tangential velocity of the face, for the work of `shear`
   };
 
   // The face between lo < hi (hi may be a mirror), computed from (lo, hi) alone so that both
@@ -164,6 +166,21 @@ class Faces {
       right = {r.V, -r.u, r.P};
     }
     f.flux = lagrangian_riemann(left, *a.eos, right, *b.eos);
+    f.shear.setZero();
+    f.u_t.setZero();
+    if (o_.shear_dissipation > 0.0) {
+      Vec<D> ua = a.u, ub = b.u;
+      if (q != ConservativeOrder::First) {
+        ua += 0.5 * (s_.grad_u[lo] * d);
+        ub -= 0.5 * (reflect_matrix(hi, s_.grad_u[source(hi)]) * d);
+      }
+      Vec<D> jump = ub - ua;
+      jump -= jump.dot(f.n) * f.n;
+      const double Za = sound_speed(*a.eos, a.P, a.V) / a.V, Zb = sound_speed(*b.eos, b.P, b.V) / b.V;
+      f.shear = o_.shear_dissipation * 0.25 * (Za + Zb) * f.area * jump;
+      f.u_t = 0.5 * (ua + ub);
+      f.u_t -= f.u_t.dot(f.n) * f.n;
+    }
     return true;
   }
 
@@ -193,6 +210,8 @@ class Faces {
       if (is_lo) {
         vol += f.area * f.flux.u_left;
         mom -= f.area * f.flux.P * f.n;
+        mom += f.shear;
+        E += f.shear.dot(f.u_t);
         E -= f.area * f.flux.P * f.flux.u_left;
         open -= f.A;
         drift += f.area * (f.flux.u_left - p_.u[i].dot(f.n)) * f.n;
@@ -200,6 +219,8 @@ class Faces {
       } else {
         vol -= f.area * f.flux.u_right;
         mom += f.area * f.flux.P * f.n;
+        mom -= f.shear;
+        E -= f.shear.dot(f.u_t);
         E += f.area * f.flux.P * f.flux.u_right;
         open += f.A;
         drift += f.area * (f.flux.u_right - p_.u[i].dot(f.n)) * f.n;

@@ -65,6 +65,19 @@
 // |A| / |d| (Yee failed earlier), the Galilean-invariant volume rate B_i . u_i inside the fluid
 // (Sedov's dt collapsed at t = 0.105), a floor on the face area of close pairs.
 //
+// Shear dissipation (PairwiseOptions::shear_dissipation = alpha): the Riemann problem along n
+// exchanges no tangential momentum, so a grid-scale shear, the tangential velocity alternating
+// from one column of particles to the next, costs nothing, and behind Sod's contact (the light
+// gas compressed to a 0.47 h x h lattice) the faces amplified it from round-off (|v| 1e-8 at
+// t = 0.1, 0.08 at t = 0.2, h = 0.0025; first order, y periodic, kernel volumes alike). With
+// alpha > 0 each face also carries the tangential force alpha Z |A| [u_t] / 2 (Z the mean
+// impedance rho c, [u_t] the tangential jump between the two sides' velocities reconstructed to
+// the midpoint with their unlimited WLS gradients, so O(h^2) in smooth shear) and its work at the
+// mean tangential velocity: energy stays conserved and the kinetic energy it takes is heat.
+// Sod 2D, alpha = 1: L1 rho orders 0.91, 0.98 (7.60e-3, 4.03e-3, 2.04e-3 from h = 0.01), was
+// 0.90, 0.72, and the mode stays at 1e-9. Not a default: on the Gresho vortex it trades density
+// (L1 1.1 % -> 2.2 % at h = 0.01) for velocity (0.0377 -> 0.0334).
+//
 // Kernel volumes (PairwiseOptions::kernel_volumes): V_i = c_i / (m_i omega_i), omega_i the
 // Wendland sum over the pairs (radius R_ij) and i itself at the positions, c_i = m V omega at
 // the first step (the initial state is kept exactly; this needs the particle order to stay
@@ -99,6 +112,7 @@ struct PairwiseOptions {
   double support = 2.6;          // R_ij in units of the pair's mean spacing
   double vacuum_pressure = 0.0;  // pressure of free-surface faces
   bool kernel_volumes = false;   // V from the kernel sums of the positions instead of the volume fluxes
+  double shear_dissipation = 0.0;  // alpha of the tangential face force (see above); 0: none
 };
 
 template <int D>

@@ -263,7 +263,8 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
     const ConservativeOrder order = options_.method == SchemeMethod::Upwind ? ConservativeOrder::First
                                     : options_.method == SchemeMethod::BeamWarmingLimited ? ConservativeOrder::Limited
                                                                                            : ConservativeOrder::BeamWarming;
-    const PairwiseOptions o{order, options_.limiter, options_.support, options_.vacuum_pressure, options_.kernel_volumes};
+    const PairwiseOptions o{order,          options_.limiter,        options_.support,
+                            options_.vacuum_pressure, options_.kernel_volumes, options_.shear_dissipation};
     const ConservativeCounters c = pairwise_flux_step<D>(p, materials_, box_, boundary_, images_, o, neighbors_, h_, dt,
                                                          pairwise_scratch_);
     counters_.lowered_to_first_order += c.lowered_to_first_order;

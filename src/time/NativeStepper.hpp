@@ -34,6 +34,7 @@ struct NativeOptions {
   double vacuum_pressure = 0.0;  // pressure of free-surface ghosts
   int geometry_alpha = 0;        // 0 planar, 1 cylindrical, 2 spherical (D = 1 only)
   bool kernel_volumes = false;   // 2D/3D conservative form: V from kernel sums (PairwiseOptions)
+  double shear_dissipation = 0.0;  // 2D/3D conservative form: tangential face force (PairwiseOptions)
   bool conservative = false;     // flux form instead of sweeps: scheme/Conservative1D.hpp (1D), PairwiseFlux.hpp (2D, 3D)
 };
 

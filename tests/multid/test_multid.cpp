@@ -380,6 +380,15 @@ TEST_CASE("Riemann along a normal: setup and reference agree, periodic planes mi
   }
 }
 
+TEST_CASE("Conservative-form keys: kernel volumes and shear dissipation need the 2D/3D conservative form", "[multid][config]") {
+  CHECK_THROWS_AS(problem("yee_vortex_2d.toml", {"scheme.volume_update=kernel"}), ConfigError);
+  CHECK_THROWS_AS(problem("yee_vortex_2d.toml", {"scheme.shear_dissipation=1"}), ConfigError);
+  CHECK_THROWS_AS(problem("sod_1d.toml", {"scheme.volume_update=kernel"}), ConfigError);
+  CHECK_THROWS_AS(problem("sod_2d.toml", {"scheme.shear_dissipation=-1"}), ConfigError);
+  CHECK(problem("sod_2d.toml", {}).scheme.shear_dissipation == 1.0);
+  CHECK(problem("sedov_2d.toml", {}).scheme.volume_update == "kernel");
+}
+
 TEST_CASE("Riemann keys: normal and axis exclude each other, normal is normalised", "[multid][config]") {
   CHECK_THROWS_AS(problem("sod_2d_diagonal.toml", {"fluid.0.initial.axis=1"}), ConfigError);
   const ProblemSpec spec = problem("sod_2d_diagonal.toml", {});
@@ -555,9 +564,13 @@ TEST_CASE("Pairwise flux form: uniform states stay uniform at walls and when tra
 TEST_CASE("Pairwise flux form conserves volume, momentum and energy to round-off", "[multid][conservative]") {
   // Periodic Yee vortex (its rotation shears the lattice): every exchange is antisymmetric, so the totals
   // change only by round-off (measured relative 1e-16 .. 1e-15 after 30 steps).
-  for (const char* method : {"upwind", "beam_warming_limited"}) {
-    const ProblemSpec spec = problem("yee_vortex_2d.toml", {"scheme.form=conservative", fmt::format("scheme.method={}", method),
-                                                            "particles.spacing=0.5"});
+  // With scheme.shear_dissipation the tangential face forces and their work cancel in pairs too.
+  for (const char* method : {"upwind", "beam_warming_limited", "beam_warming_limited+shear"}) {
+    const bool shear = std::string(method).ends_with("+shear");
+    const ProblemSpec spec = problem("yee_vortex_2d.toml", {"scheme.form=conservative", "particles.spacing=0.5",
+                                                            shear ? "scheme.method=beam_warming_limited"
+                                                                  : fmt::format("scheme.method={}", method),
+                                                            fmt::format("scheme.shear_dissipation={}", shear ? 1 : 0)});
     Scene<2> scene = build_scene<2>(spec);
     NativeStepper<2> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
     Particles<2>& p = scene.particles;
@@ -588,7 +601,8 @@ TEST_CASE("Pairwise flux form: second order on a smooth 2D wave", "[multid][cons
 }
 
 TEST_CASE("Sod 2D along x, conservative form: L1 of density falls at the 1D rate", "[multid][conservative]") {
-  // 1D (tests/lp1d, conservative limited BW, same spacing): 4.37e-3 at h = 0.005, order 0.88.
+  // 1D (tests/lp1d, conservative limited BW, same spacing): 4.37e-3 at h = 0.005, order 0.88;
+  // 2D (shear_dissipation 1): 7.60e-3, 4.03e-3 (0.91).
   const std::vector<double> e = density_errors<2>("sod_2d.toml", {0.01, 0.005});
   CHECK(orders(e)[0] >= 0.8);
   CHECK(e[1] < 5e-3);
@@ -708,11 +722,16 @@ TEST_CASE("Sedov 2D, kernel volumes: density, pressure and velocity converge", "
 }
 
 TEST_CASE("Shocks in 2D/3D, conservative form: Sod along the diagonal and in 3D, Noh, at the 1D rates", "[multid][conservative][slow]") {
-  SECTION("Sod 2D along x, three resolutions") {
-    const std::vector<double> e = density_errors<2>("sod_2d.toml", {0.01, 0.005, 0.0025});
-    const std::vector<double> q = orders(e);
-    CHECK(q[0] >= 0.8);
-    CHECK(q[1] >= 0.5);
+  SECTION("Sod 2D along x, three resolutions, against 1D") {
+    // 2D (scheme.shear_dissipation = 1): 7.60e-3, 4.03e-3, 2.04e-3 (orders 0.91, 0.98); 1D (the
+    // same form and method): 9.28e-3, 4.37e-3, 2.38e-3 (1.09, 0.88). Without the shear
+    // dissipation the last 2D step was 0.72 (2.42e-3: the contact's grid-scale shear). Asserted:
+    // the 1D issue's 0.8 at each step, and the 2D level within 5 % of 1D's at each h.
+    const std::vector<double> spacings{0.01, 0.005, 0.0025};
+    const std::vector<double> e = density_errors<2>("sod_2d.toml", spacings);
+    const std::vector<double> e1 = density_errors<1>("sod_1d.toml", spacings);
+    for (const double q : orders(e)) CHECK(q >= 0.8);
+    for (std::size_t k = 0; k < e.size(); ++k) CHECK(e[k] < 1.05 * e1[k]);
   }
   SECTION("Sod along the diagonal") {
     const std::vector<double> e = density_errors<2>("sod_2d_diagonal.toml", {0.02, 0.01, 0.005});

@@ -384,6 +384,15 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.scheme.wls_weight = sch.choice("wls_weight", wls_weight_names(), "uniform", "Weight of the WLS fits.");
   p.scheme.support = sch.number("support", dim == 1 ? 3.1 : 2.6, "Neighbour search radius in units of spacing.");
   sch.require(p.scheme.support >= 1.0, "support", "must be >= 1 (in units of spacing)");
+  p.scheme.shear_dissipation =
+      sch.number("shear_dissipation", 0.0,
+                 "Conservative form, 2D/3D: alpha of the tangential face force alpha Z |A| [u_t] / 2 that damps "
+                 "grid-scale shear (0: none).");
+  sch.require(p.scheme.shear_dissipation >= 0.0 && p.scheme.shear_dissipation <= 2.0, "shear_dissipation",
+              "must be in [0, 2]");
+  if (p.scheme.shear_dissipation > 0.0)
+    sch.require(p.scheme.form == "conservative" && dim > 1, "shear_dissipation",
+                "belongs to the conservative form in 2D and 3D (scheme.form = \"conservative\")");
 
   const Section tim = root.required_table("time");
   p.time.integrator = tim.choice("integrator", integrator_names(), "native", "Time integrator.");

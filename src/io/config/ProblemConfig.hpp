@@ -75,6 +75,7 @@ struct SchemeSpec {
   std::string neighbor_search;  // automatic, cell_list, kd_tree
   std::string wls_weight;
   double support = 0.0;  // neighbour search radius in units of spacing
+  double shear_dissipation = 0.0;  // conservative form, 2D/3D: tangential face force
   long order = 2;        // arkode: spatial order 1..4
   bool limited = false;  // arkode: limited upwind derivatives
 };
