@@ -91,7 +91,8 @@ void NeighborSearch<D>::find_pairs(std::span<const Vec<D>> sources, std::size_t 
     return;
   }
   tree_.build(sources, box, *std::max_element(radii.begin(), radii.end()));
-  // Own-radius lists of all sources, then each pair added to the side whose radius missed it.
+  // Own-radius lists of all sources, then each row joined with the sources that found it (sorted,
+  // duplicates removed: a distance test here could disagree with the tree's by an ulp).
   NeighborList own;
   const int threads = threads_for(m / 4);
   if (parts_.size() < static_cast<std::size_t>(threads)) parts_.resize(threads);
@@ -106,9 +107,7 @@ void NeighborSearch<D>::find_pairs(std::span<const Vec<D>> sources, std::size_t 
   for (std::size_t i = 0; i < m; ++i)
     for (Index j : own.of(i)) {
       const auto js = static_cast<std::size_t>(j);
-      if (js >= n_queries) continue;
-      const double r = radii[js];
-      if (squared_distance(box, sources[js], sources[i]) > r * r) added[js].push_back(static_cast<Index>(i));
+      if (js < n_queries) added[js].push_back(static_cast<Index>(i));
     }
   list.offsets.assign(1, 0);
   list.indices.clear();
@@ -117,7 +116,9 @@ void NeighborSearch<D>::find_pairs(std::span<const Vec<D>> sources, std::size_t 
     const std::size_t start = list.indices.size();
     list.indices.insert(list.indices.end(), row.begin(), row.end());
     list.indices.insert(list.indices.end(), added[i].begin(), added[i].end());
-    std::sort(list.indices.begin() + static_cast<std::ptrdiff_t>(start), list.indices.end());
+    const auto first = list.indices.begin() + static_cast<std::ptrdiff_t>(start);
+    std::sort(first, list.indices.end());
+    list.indices.erase(std::unique(first, list.indices.end()), list.indices.end());
     list.offsets.push_back(static_cast<Index>(list.indices.size()));
   }
 }

@@ -73,7 +73,9 @@
 // alpha > 0 each face also carries the tangential force alpha Z |A| [u_t] / 2 (Z the mean
 // impedance rho c, [u_t] the tangential jump between the two sides' velocities reconstructed to
 // the midpoint with their unlimited WLS gradients, so O(h^2) in smooth shear) and its work at the
-// mean tangential velocity: energy stays conserved and the kinetic energy it takes is heat.
+// mean tangential velocity, so energy stays conserved (the force damps the reconstructed jump;
+// that the pair's kinetic energy falls is not guaranteed where it and the particles' own jump
+// differ in sign).
 // Sod 2D, alpha = 1: L1 rho orders 0.91, 0.98 (7.60e-3, 4.03e-3, 2.04e-3 from h = 0.01), was
 // 0.90, 0.72, and the mode stays at 1e-9. Not a default: on the Gresho vortex it trades density
 // (L1 1.1 % -> 2.2 % at h = 0.01) for velocity (0.0377 -> 0.0334).
