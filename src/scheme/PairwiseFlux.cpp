@@ -349,17 +349,20 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     throw std::logic_error("pairwise_flux_step: kernel volumes need the particles of the first step, in its order");
   }
 
-  // Kernel volumes: the positions the stage moves to, with its mirrors, and the kernel sums there.
+  // The positions a stage moves to, with its mirrors (x_mirror = c + R x_source, R the
+  // reflection): x0 + dt w0 for the first, x0 + dt (w0 + w1) / 2 for the second (SSP-RK2), w the
+  // particles' motion at the stage's start. Kernel volumes need them (and the kernel sums there)
+  // before the stage's update; otherwise they follow it.
   auto move = [&](bool average) {
-    s.x_new.resize(n);
+    if (!average) s.w0 = s.motion;
     auto shift = [&](std::size_t i) -> Vec<D> {
-      return average ? Vec<D>(0.5 * dt * (s.w0[i] + s.motion[i])) : Vec<D>(dt * s.motion[i]);
+      return average ? Vec<D>(0.5 * dt * (s.w0[i] + s.motion[i])) : Vec<D>(dt * s.w0[i]);
     };
+    s.x_new.resize(n);
     for (std::size_t i = 0; i < n; ++i) s.x_new[i] = box.wrap(s.x0[i] + shift(i));
     s.mirror_new = mirrors.x;
     for (std::size_t k = 0; k < mirrors.size(); ++k) s.mirror_new[k] += reflected<D>(mirrors, k, shift(mirrors.source[k]));
-    kernel_sums<D>(box, o.support, mirrors, s, s.x_new, s.mirror_new, s.omega);
-    if (!average) s.w0 = s.motion;
+    if (kernel) kernel_sums<D>(box, o.support, mirrors, s, s.x_new, s.mirror_new, s.omega);
   };
 
   // One stage from the current state of p; a stage with invalid particles is redone at first
@@ -391,27 +394,13 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   };
 
   stage(false);
-  if (kernel) {
-    p.x = s.x_new;
-    if (o.order == ConservativeOrder::First) return counters;
-    s.mirror_x = s.mirror_new;
-    stage(true);
-    p.x = s.x_new;
-    return counters;
-  }
-  if (o.order == ConservativeOrder::First) {
-    for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.motion[i]);
-    return counters;
-  }
-  // SSP-RK2: the stage at x0 + dt u0, then the average; positions x0 + dt (u0 + u1) / 2.
-  s.w0 = s.motion;
-  for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.w0[i]);
-  // Mirrors follow their sources: x_mirror = c + R x_source with R the reflection.
-  for (std::size_t k = 0; k < mirrors.size(); ++k) {
-    s.mirror_x[k] += reflected<D>(mirrors, k, dt * s.w0[mirrors.source[k]]);
-  }
+  if (!kernel) move(false);
+  p.x = s.x_new;
+  if (o.order == ConservativeOrder::First) return counters;
+  s.mirror_x = s.mirror_new;
   stage(true);
-  for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * (s.w0[i] + s.motion[i]));
+  if (!kernel) move(true);
+  p.x = s.x_new;
   return counters;
 }
 
