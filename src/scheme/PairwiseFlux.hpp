@@ -136,7 +136,7 @@ struct PairwiseScratch {
   std::vector<double> omega;         // kernel sums at the stage's new positions
   std::vector<double> kernel_scale;  // m V omega of each particle at the first step
   std::vector<std::int64_t> kernel_ids;  // the particles' ids then
-  std::vector<Vec<D>> x_new, mirror_new;  // kernel volumes: positions the stage moves to
+  std::vector<Vec<D>> x_new, mirror_new;  // positions the stage moves to, with the mirrors
 };
 
 // Advances x, V, u, P of all particles by dt. `mirrors` are the wall mirrors of the fluid (no

@@ -127,7 +127,7 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
 // by the transverse shear, -(du_k/dx_a)(df/dx_k) in the time derivative of df/dx_a; building
 // the operators at the half step puts dt/2 of it into the first-order term. Without it
 // Beam-Warming's error had a first-order time term: Yee (t = 0.3, CFL 0.5) L1(rho) orders 1.82,
-// 1.42, 1.19 from 32^2 to 256^2, against 2.28, 2.10, 1.77 with it.
+// 1.42, 1.19 from 32^2 to 256^2, against 2.29, 2.10, 1.74 with it.
 template <int D>
 void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
   const ScopedSeconds timed(seconds_.operators);

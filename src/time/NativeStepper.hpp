@@ -58,7 +58,8 @@ class NativeStepper {
   // Builds neighbour lists (and images) at the current positions; call before each step.
   void prepare(const Particles<D>& p);
   // dt = cfl * l_min / max(c, |u|), l_min the smallest interparticle distance (from prepare());
-  // 2D/3D conservative form: cfl * min over neighbour pairs of |d_ij| / (max(c_i, c_j) + closing speed).
+  // 2D/3D conservative form: cfl * min over neighbour pairs of |d_ij| / (max(c_i, c_j) + closing speed),
+  // with kernel volumes max(|d_ij|, (h_i + h_j) / 2) for |d_ij|.
   double stable_dt(const Particles<D>& p, double cfl) const;
   // Advances by dt from the neighbours of the last prepare() (the particle form builds its
   // operators here: they depend on dt, see build_operators).

@@ -377,9 +377,13 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   if (p.scheme.form == "conservative") {
     sch.require(p.geometry_alpha == 0, "form", "\"conservative\" is planar only (domain.geometry = \"planar\")");
   }
-  if (p.scheme.volume_update == "kernel")
-    sch.require(p.scheme.form == "conservative" && dim > 1, "volume_update",
-                "\"kernel\" belongs to the conservative form in 2D and 3D (scheme.form = \"conservative\")");
+  // Keys of the 2D/3D conservative form only.
+  auto conservative_multid = [&](bool used, const char* key, const std::string& what) {
+    if (used)
+      sch.require(p.scheme.form == "conservative" && dim > 1, key,
+                  what + " belongs to the conservative form in 2D and 3D (scheme.form = \"conservative\")");
+  };
+  conservative_multid(p.scheme.volume_update == "kernel", "volume_update", "\"kernel\"");
   p.scheme.neighbor_search = sch.choice("neighbor_search", neighbor_search_names(), "automatic", "Neighbour search structure.");
   p.scheme.wls_weight = sch.choice("wls_weight", wls_weight_names(), "uniform", "Weight of the WLS fits.");
   p.scheme.support = sch.number("support", dim == 1 ? 3.1 : 2.6, "Neighbour search radius in units of spacing.");
@@ -390,9 +394,7 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
                  "grid-scale shear (0: none).");
   sch.require(p.scheme.shear_dissipation >= 0.0 && p.scheme.shear_dissipation <= 2.0, "shear_dissipation",
               "must be in [0, 2]");
-  if (p.scheme.shear_dissipation > 0.0)
-    sch.require(p.scheme.form == "conservative" && dim > 1, "shear_dissipation",
-                "belongs to the conservative form in 2D and 3D (scheme.form = \"conservative\")");
+  conservative_multid(p.scheme.shear_dissipation > 0.0, "shear_dissipation", "a nonzero value");
 
   const Section tim = root.required_table("time");
   p.time.integrator = tim.choice("integrator", integrator_names(), "native", "Time integrator.");
