@@ -366,6 +366,10 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   JsonValue orders = JsonValue::array();
   for (auto q : c.order_used) orders.push_back(static_cast<std::int64_t>(q));
   tot.extra["wls_order_used_last_step"] = orders;
+  JsonValue fits = JsonValue::object();
+  fits["normal_equations"] = c.wls_normal_equation_fits;
+  fits["qr_fallbacks"] = c.wls_qr_fits;
+  tot.extra["wls_fits"] = fits;
   return tot;
 }
 

@@ -51,14 +51,22 @@ double cone_cos(const SurfaceGhostOptions& o) {
   return std::cos(deg * pi / 180.0);
 }
 
+template <int D>
+Mask all_cones() {
+  return surface_directions<D>().size() == 32 ? ~Mask{0} : (Mask{1} << surface_directions<D>().size()) - 1;
+}
+
 // Bits of the cones around x that hold one of `neighbors` (indices into `points`, sorted by
-// distance) within `radius`.
+// distance) within `radius`; stops once every cone is occupied (an interior particle, after its
+// first ring of neighbours).
 template <int D>
 Mask occupied_cones(const Vec<D>& x, std::span<const Index> neighbors, const std::vector<Vec<D>>& points,
                     const Box<D>& box, double radius, double cos_half) {
   const auto dirs = surface_directions<D>();
+  const Mask all = all_cones<D>();
   Mask m = 0;
   for (Index j : neighbors) {
+    if (m == all) break;
     const Vec<D> d = box.displacement(x, points[j]);
     const double r = d.norm();
     if (r > radius) break;
@@ -68,11 +76,6 @@ Mask occupied_cones(const Vec<D>& x, std::span<const Index> neighbors, const std
       if (dirs[s].dot(e) > cos_half) m |= Mask{1} << s;
   }
   return m;
-}
-
-template <int D>
-Mask all_cones() {
-  return surface_directions<D>().size() == 32 ? ~Mask{0} : (Mask{1} << surface_directions<D>().size()) - 1;
 }
 
 // Axis-aligned patch lattice offsets in units of the spacing, within `radius` (same units):

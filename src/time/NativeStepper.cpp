@@ -135,20 +135,40 @@ void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
   const int order = spatial_order(options_.method);
   counters_.order_used = {};
   const std::vector<Stencil> stencils = one_sided_stencils(D);
-  auto build = [&](std::span<const Vec<D>> at, int q, std::span<const Stencil> sets,
-                   std::vector<WlsOperators<D>>& into) {
-    WlsOptions o;
-    o.weight = options_.weight;
-    o.order = q;
-    o.second_derivatives = q >= 2;
-    o.axis_rows_only = true;  // a sweep along axis a applies only d/dx_a and d2/dx_a^2
-    build_operator_sets<D>(at, nl, box_, o, sets, into, build_scratch_);
-    counters_.operator_builds += static_cast<std::int64_t>(into.size());
-  };
   const bool second = builds_second_order_operators();
+  // The sets of one call: axis a's right and left stencils at order 1, then (second order) at
+  // order 2; one call gathers each particle's candidates once for all of them.
+  auto options_of_axis = [&](int a) {
+    std::vector<WlsOptions> sets;
+    for (int q = 1; q <= (second ? 2 : 1); ++q)
+      for (int side = 0; side < 2; ++side) {
+        WlsOptions o;
+        o.weight = options_.weight;
+        o.order = q;
+        o.second_derivatives = q >= 2;
+        o.axis_rows_only = true;  // a sweep along axis a applies only d/dx_a and d2/dx_a^2
+        o.stencil = stencils[2 * a + side];
+        sets.push_back(o);
+      }
+    return sets;
+  };
+  auto build = [&](std::span<const Vec<D>> at, int a) {
+    const std::vector<WlsOptions> sets = options_of_axis(a);
+    build_operator_sets<D>(at, nl, box_, std::span<const WlsOptions>(sets), axis_operators_, build_scratch_);
+    counters_.operator_builds += static_cast<std::int64_t>(axis_operators_.size());
+    for (const auto& ops : axis_operators_) {
+      counters_.wls_normal_equation_fits += ops.normal_equation_fits;
+      counters_.wls_qr_fits += ops.qr_fits;
+    }
+    for (int side = 0; side < 2; ++side) {
+      std::swap(first_[2 * a + side], axis_operators_[side]);
+      if (second) std::swap(second_[2 * a + side], axis_operators_[2 + side]);
+    }
+  };
+  first_.resize(stencils.size());
+  if (second) second_.resize(stencils.size());
   if constexpr (D == 1) {
-    build(sources_, 1, stencils, first_);
-    if (second) build(sources_, 2, stencils, second_);
+    build(sources_, 0);
   } else {
     const std::size_t n = p.size(), m = sources_.size();
     velocity_.resize(D);
@@ -157,21 +177,12 @@ void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
       for (std::size_t i = 0; i < n; ++i) velocity_[k][i] = p.u[i][k];
       if (has_images_) extend_velocity<D>(images_, std::span<const double>(velocity_[k].data(), n), k, velocity_[k]);
     }
-    first_.resize(stencils.size());
-    if (second) second_.resize(stencils.size());
     for (int a = 0; a < D; ++a) {
       moved_.assign(sources_.begin(), sources_.end());
       for (std::size_t i = 0; i < m; ++i)
         for (int k = 0; k < D; ++k)
           if (k != a) moved_[i][k] += 0.5 * dt * velocity_[k][i];
-      const std::span<const Stencil> axis_sets(stencils.data() + 2 * a, 2);
-      auto into = [&](int q, std::vector<WlsOperators<D>>& all) {
-        build(moved_, q, axis_sets, axis_operators_);
-        std::swap(all[2 * a], axis_operators_[0]);
-        std::swap(all[2 * a + 1], axis_operators_[1]);
-      };
-      into(1, first_);
-      if (second) into(2, second_);
+      build(moved_, a);
     }
   }
   for (const auto& ops : order >= 2 ? second_ : first_) {

@@ -46,6 +46,8 @@ struct StepCounters {
   std::int64_t operator_builds = 0;
   std::int64_t boundary_images = 0;  // images (mirrors + ghosts) at the last prepare()
   std::array<std::int64_t, 5> order_used{};  // histogram of WLS orders actually used (0..4)
+  std::int64_t wls_normal_equation_fits = 0;  // all steps: fits by the normal equations
+  std::int64_t wls_qr_fits = 0;               // all steps: nearly degenerate fits handed to the QR
 };
 
 template <int D>

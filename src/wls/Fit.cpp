@@ -122,10 +122,11 @@ int column_position(const FitScratch<D>& s, int k) {
   return -1;
 }
 
-}  // namespace
-
+// Today's reference path: column-pivoting Householder QR of the weighted monomial matrix.
+// pinv(B)^T e_k = Q [R^-T P^T e_k; 0] (B P = Q R, full rank), all columns at once so that Q is
+// applied in one pass over its reflectors.
 template <int D>
-bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
+bool fit_at_order_qr(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
                   const WlsOptions& options, std::span<const int> solution_rows, double* rows) {
   const auto& mono = monomials<D>();
   const int m_begin = first_degree == 0 ? 0 : mono.end_of_degree[0];
@@ -135,8 +136,6 @@ bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, 
   if (n < m) return false;
   const double h = factorise(s, offsets, m_begin, m_end, options);
   if (h == 0.0 || s.qr.rank() < m) return false;
-  // pinv(B)^T e_k = Q [R^-T P^T e_k; 0] (B P = Q R, full rank), all columns at once so that Q
-  // is applied in one pass over its reflectors.
   const auto R = s.qr.matrixQR().topLeftCorner(m, m).template triangularView<Eigen::Upper>();
   const int n_out = static_cast<int>(solution_rows.size());
   s.Y.setZero(n, n_out);
@@ -154,6 +153,172 @@ bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, 
     for (int j = 0; j < n; ++j) row[j] = s.Y(j, r) * s.sqrt_w(j) * factor;
   }
   return true;
+}
+
+
+// Monomials of degree 1..4 as products: monomial k = monomial parent[k] times q[axis[k]]
+// (parent 0 is the constant), which reproduces MonomialTable's order (multisets of axes in
+// lexicographic order, by degree) with one multiplication per monomial.
+template <int D>
+struct MonomialProducts {
+  static constexpr int kMax = monomial_count(D, 4) + 1;
+  std::array<int, kMax> parent{}, axis{};
+  constexpr MonomialProducts() {
+    std::array<int, kMax> last{};  // largest axis in the monomial's multiset
+    int begin = 0, end = 1, n = 1;  // monomials of the previous degree: [begin, end)
+    for (int deg = 1; deg <= 4; ++deg) {
+      for (int k = begin; k < end; ++k)
+        for (int a = (deg == 1 ? 0 : last[k]); a < D; ++a) {
+          parent[n] = k;
+          axis[n] = a;
+          last[n] = a;
+          ++n;
+        }
+      begin = end;
+      end = n;
+    }
+  }
+};
+
+// Pivots of the normal equations below this fraction of the largest (as |R_kk| of the QR,
+// i.e. square roots of the Cholesky pivots) hand the fit to the QR. The normal equations lose
+// about cond(B)^2 eps: at this bound 1e-10 relative on the weights, far below any
+// discretisation error, while a stencil this close to degenerate gets the QR's rank decision
+// (rank_tolerance, 1e-7 by default) exactly as before.
+constexpr double kNormalEquationsPivot = 1e-3;
+
+enum class NormalFit { done, needs_qr };
+
+// The fit by normal equations G z = e_k, G = sum_j w_j phi_j phi_j^T (offsets scaled by h),
+// with a symmetric-pivoting Cholesky factorisation; sizes fixed at compile time (M monomials of
+// degree F..P). Row r is w_j phi_j . z_k factor. Returns needs_qr when a pivot is below
+// kNormalEquationsPivot of the largest (then nothing was written).
+template <int D, int P, int F>
+NormalFit fit_normal_equations(std::span<const Vec<D>> offsets, const WlsOptions& options,
+                               std::span<const int> solution_rows, double* rows) {
+  constexpr int M = monomial_count(D, P) + (F == 0 ? 1 : 0);
+  constexpr int first = F == 0 ? 0 : 1;  // monomial index of column 0
+  static constexpr MonomialProducts<D> products;
+  const auto& mono = monomials<D>();
+  const int n = static_cast<int>(offsets.size());
+  double h = 0.0;
+  for (const auto& d : offsets) h = std::max(h, d.squaredNorm());
+  h = std::sqrt(h);
+  if (!(h > 0.0)) return NormalFit::needs_qr;
+  const double inv_h = 1.0 / h;
+  const double param = effective_weight_param(options);
+  const bool uniform = options.weight == WeightKind::uniform;
+  // Monomials of every point, kept for the rows; G (full, symmetric).
+  std::array<std::array<double, M>, max_stencil_size<D>()> phi;
+  std::array<double, max_stencil_size<D>()> w;
+  std::array<std::array<double, M>, M> G{};
+  for (int j = 0; j < n; ++j) {
+    const Vec<D> q = offsets[j] * inv_h;
+    std::array<double, monomial_count(D, P) + 1> all;
+    all[0] = 1.0;
+    for (int k = 1; k <= monomial_count(D, P); ++k) all[k] = all[products.parent[k]] * q[products.axis[k]];
+    for (int k = 0; k < M; ++k) phi[j][k] = all[first + k];
+    double wj = 1.0;
+    if (!uniform) {
+      const double sw = std::sqrt(kernel(options.weight, param, q.norm()));
+      wj = sw * sw;
+    }
+    w[j] = wj;
+    for (int a = 0; a < M; ++a) {
+      const double wa = wj * phi[j][a];
+      for (int b = 0; b <= a; ++b) G[a][b] += wa * phi[j][b];
+    }
+  }
+  for (int a = 0; a < M; ++a)
+    for (int b = a + 1; b < M; ++b) G[a][b] = G[b][a];
+  // P^T G P = L L^T (L in G's lower triangle), pivoting on the largest remaining diagonal: the
+  // QR's column choice.
+  std::array<int, M> perm;
+  for (int k = 0; k < M; ++k) perm[k] = k;
+  double d_max = 0.0;
+  for (int k = 0; k < M; ++k) {
+    int p = k;
+    for (int i = k + 1; i < M; ++i)
+      if (G[i][i] > G[p][p]) p = i;
+    if (p != k) {
+      std::swap(G[k], G[p]);
+      for (int i = 0; i < M; ++i) std::swap(G[i][k], G[i][p]);
+      std::swap(perm[k], perm[p]);
+    }
+    const double d = G[k][k];
+    if (k == 0) d_max = d;
+    if (!(d > kNormalEquationsPivot * kNormalEquationsPivot * d_max)) return NormalFit::needs_qr;
+    const double l = std::sqrt(d);
+    G[k][k] = l;
+    const double inv_l = 1.0 / l;
+    for (int i = k + 1; i < M; ++i) G[i][k] *= inv_l;
+    for (int i = k + 1; i < M; ++i)
+      for (int j = k + 1; j <= i; ++j) G[i][j] -= G[i][k] * G[j][k];
+    for (int i = k + 1; i < M; ++i)
+      for (int j = i + 1; j < M; ++j) G[i][j] = G[j][i];
+  }
+  std::array<int, M> position;  // of each monomial in the pivoted order
+  for (int i = 0; i < M; ++i) position[perm[i]] = i;
+  for (std::size_t r = 0; r < solution_rows.size(); ++r) {
+    const int k = solution_rows[r];
+    if (k >= M) continue;
+    // z = P L^-T L^-1 P^T e_k.
+    std::array<double, M> y{};
+    const int start = position[k];
+    y[start] = 1.0;
+    for (int i = start; i < M; ++i) {
+      double v = y[i];
+      for (int j = start; j < i; ++j) v -= G[i][j] * y[j];
+      y[i] = v / G[i][i];
+    }
+    for (int i = M - 1; i >= 0; --i) {
+      double v = y[i];
+      for (int j = i + 1; j < M; ++j) v -= G[j][i] * y[j];
+      y[i] = v / G[i][i];
+    }
+    std::array<double, M> z;
+    for (int i = 0; i < M; ++i) z[perm[i]] = y[i];
+    const int g = first + k;
+    double factor = mono.factorial[g];
+    for (int e = 0; e < mono.degree[g]; ++e) factor *= inv_h;
+    double* row = rows + r * static_cast<std::size_t>(n);
+    for (int j = 0; j < n; ++j) {
+      double v = 0.0;
+      for (int a = 0; a < M; ++a) v += phi[j][a] * z[a];
+      row[j] = w[j] * v * factor;
+    }
+  }
+  return NormalFit::done;
+}
+
+template <int D, int F>
+NormalFit fit_normal_equations(int order, std::span<const Vec<D>> offsets, const WlsOptions& options,
+                               std::span<const int> solution_rows, double* rows) {
+  switch (order) {
+    case 1: return fit_normal_equations<D, 1, F>(offsets, options, solution_rows, rows);
+    case 2: return fit_normal_equations<D, 2, F>(offsets, options, solution_rows, rows);
+    case 3: return fit_normal_equations<D, 3, F>(offsets, options, solution_rows, rows);
+    default: return fit_normal_equations<D, 4, F>(offsets, options, solution_rows, rows);
+  }
+}
+
+}  // namespace
+
+template <int D>
+bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
+                  const WlsOptions& options, std::span<const int> solution_rows, double* rows) {
+  const auto& mono = monomials<D>();
+  const int m = mono.end_of_degree[order] - (first_degree == 0 ? 0 : mono.end_of_degree[0]);
+  if (static_cast<int>(offsets.size()) < m) return false;
+  const NormalFit fast = first_degree == 0
+                             ? fit_normal_equations<D, 0>(order, offsets, options, solution_rows, rows)
+                             : fit_normal_equations<D, 1>(order, offsets, options, solution_rows, rows);
+  if (fast == NormalFit::done) {
+    ++s.normal_equation_fits;
+    return true;
+  }
+  ++s.qr_fits;
+  return fit_at_order_qr(s, offsets, order, first_degree, options, solution_rows, rows);
 }
 
 template <int D>

@@ -2,6 +2,7 @@
 // Internal to lpm_wls: the workspace layout and the fit kernels shared by the single-point fit
 // and the operator builder.
 #include <Eigen/QR>
+#include <cstdint>
 #include <span>
 #include <vector>
 
@@ -21,6 +22,9 @@ struct FitScratch {
   Matrix Y;  // solution columns, one per derivative row
   PointVector sqrt_w, y;
   Eigen::ColPivHouseholderQR<Matrix> qr{kMaxPoints, kMaxMonomials};
+  // Full-rank fits by the fixed-size normal equations, and those handed to the QR because a
+  // pivot was small (nearly degenerate stencils); cumulative, read by the operator builder.
+  std::int64_t normal_equation_fits = 0, qr_fits = 0;
 };
 
 template <int D>
@@ -43,7 +47,9 @@ struct WlsWorkspace<D>::Impl {
 // Full-rank fit of monomials of degree first_degree..order (first_degree 0 or 1); output row r
 // (n = offsets.size() entries) is solution row solution_rows[r] (coefficient of monomial
 // first_degree-based index), left untouched when that index is >= M. False when there are fewer
-// points than monomials or the QR finds the matrix rank-deficient.
+// points than monomials or the fit is rank-deficient. Normal equations on fixed-size arrays
+// (Cholesky with symmetric pivoting) when every pivot is clearly nonzero; otherwise the
+// column-pivoting QR, whose rank test (rank_tolerance) decides as it always did.
 template <int D>
 bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
                   const WlsOptions& options, std::span<const int> solution_rows, double* rows);

@@ -221,6 +221,7 @@ void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
     ops.n_rows = row_layout<D>(per_stencil[s], ops.row, solution_rows[s]);
     const int n_rows = ops.n_rows;
     ops.coincident_ignored = 0;
+    ops.normal_equation_fits = ops.qr_fits = 0;
     ops.offsets.assign(1, 0);
     ops.neighbors.clear();
     ops.weights.clear();
@@ -243,7 +244,10 @@ void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
       auto& ops = sets[s];
       ops.coincident_ignored += coincident;
       const std::span<const int> rows(solution_rows[s].data(), static_cast<std::size_t>(ops.n_rows));
+      const std::int64_t normal_before = w.fit.normal_equation_fits, qr_before = w.fit.qr_fits;
       ops.order_used.push_back(static_cast<std::int8_t>(fit_query(ws, per_stencil[s], rows)));
+      ops.normal_equation_fits += w.fit.normal_equation_fits - normal_before;
+      ops.qr_fits += w.fit.qr_fits - qr_before;
       for (const int k : w.chosen) ops.neighbors.push_back(w.candidates[k].j);
       ops.weights.insert(ops.weights.end(), w.rows.begin(), w.rows.end());
       ops.offsets.push_back(static_cast<Index>(ops.neighbors.size()));
@@ -272,10 +276,18 @@ void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& 
                          const WlsOptions& options, std::span<const Stencil> stencils,
                          std::vector<WlsOperators<D>>& sets, OperatorBuildScratch<D>& scratch) {
   const std::vector<WlsOptions> per_stencil = per_stencil_options(options, stencils, D);
+  build_operator_sets<D>(positions, neighbors, box, std::span<const WlsOptions>(per_stencil), sets, scratch);
+}
+
+template <int D>
+void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
+                         std::span<const WlsOptions> per_stencil, std::vector<WlsOperators<D>>& sets,
+                         OperatorBuildScratch<D>& scratch) {
+  for (const auto& o : per_stencil) validate(o, D);
   const std::size_t n = neighbors.size();
   check_range(positions, neighbors, 0, n);
-  sets.resize(stencils.size());
-  if (stencils.empty()) return;
+  sets.resize(per_stencil.size());
+  if (per_stencil.empty()) return;
   const int threads = threads_for(n);
   if (scratch.workspaces.size() < static_cast<std::size_t>(threads)) scratch.workspaces.resize(threads);
   if (threads == 1) {
@@ -297,9 +309,12 @@ void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& 
       ops.n_rows = scratch.parts[0][s].n_rows;
       ops.row = scratch.parts[0][s].row;
       ops.coincident_ignored = 0;
+      ops.normal_equation_fits = ops.qr_fits = 0;
       std::size_t len = 0;
       for (int u = 0; u < thread_count(); ++u) {
         ops.coincident_ignored += scratch.parts[u][s].coincident_ignored;
+        ops.normal_equation_fits += scratch.parts[u][s].normal_equation_fits;
+        ops.qr_fits += scratch.parts[u][s].qr_fits;
         len += scratch.parts[u][s].neighbors.size();
       }
       ops.offsets.resize(n + 1);
@@ -360,6 +375,8 @@ void append_rows(WlsOperators<D>& into, const WlsOperators<D>& rows) {
   into.weights.insert(into.weights.end(), rows.weights.begin(), rows.weights.end());
   into.order_used.insert(into.order_used.end(), rows.order_used.begin(), rows.order_used.end());
   into.coincident_ignored += rows.coincident_ignored;
+  into.normal_equation_fits += rows.normal_equation_fits;
+  into.qr_fits += rows.qr_fits;
 }
 
 template <int D>
@@ -397,6 +414,9 @@ void apply_all(const WlsOperators<D>& ops, std::span<const double> f, std::span<
                                                                std::span<const Stencil>);                         \
   template void build_operator_sets<D>(std::span<const Vec<D>>, const NeighborList&, const Box<D>&,             \
                                        const WlsOptions&, std::span<const Stencil>, std::vector<WlsOperators<D>>&, \
+                                       OperatorBuildScratch<D>&);                                                  \
+  template void build_operator_sets<D>(std::span<const Vec<D>>, const NeighborList&, const Box<D>&,             \
+                                       std::span<const WlsOptions>, std::vector<WlsOperators<D>>&,              \
                                        OperatorBuildScratch<D>&);                                                  \
   template void append_rows<D>(WlsOperators<D>&, const WlsOperators<D>&);                                  \
   template std::array<std::size_t, 5> count_orders<D>(const WlsOperators<D>&);                             \

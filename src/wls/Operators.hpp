@@ -88,6 +88,9 @@ struct WlsOperators {
   std::vector<double> weights;
   std::vector<std::int8_t> order_used;
   std::size_t coincident_ignored = 0;  // candidate pairs dropped as duplicate positions
+  // Full-rank fits tried (every order and stencil growth) by the normal equations, and those
+  // handed to the pivoting QR because the stencil was nearly degenerate (Fit.cpp).
+  std::int64_t normal_equation_fits = 0, qr_fits = 0;
 
   std::size_t size() const { return offsets.size() - 1; }
   std::span<const Index> neighbors_of(std::size_t i) const {
@@ -134,6 +137,13 @@ template <int D>
 void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
                          const WlsOptions& options, std::span<const Stencil> stencils,
                          std::vector<WlsOperators<D>>& sets, OperatorBuildScratch<D>& scratch);
+
+// As above with options of their own per set (each with its stencil; orders may differ): the
+// candidates of a query are gathered once for all of them.
+template <int D>
+void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
+                         std::span<const WlsOptions> per_stencil, std::vector<WlsOperators<D>>& sets,
+                         OperatorBuildScratch<D>& scratch);
 
 // x+, x-, y+, y-, z+, z- (the first 2 dim of them) of one_sided or upwind_biased kind.
 std::vector<Stencil> one_sided_stencils(int dim, StencilKind kind = StencilKind::one_sided);
