@@ -34,12 +34,22 @@ struct Candidate {
   Vec<D> d;
 };
 
+// The rule an eligible/round ordering was made for (Operators.cpp).
+struct SelectionKey {
+  bool central;
+  int axis, side;
+  double cos_cone;
+  bool operator==(const SelectionKey&) const = default;
+};
+
 template <int D>
 struct WlsWorkspace<D>::Impl {
   FitScratch<D> fit;
   // Stencil selection; reserved once, grown only if a neighbour list is longer than any before.
   std::vector<Candidate<D>> candidates;
   std::vector<int> eligible, eligible_rank, rank_start, by_round, chosen;
+  SelectionKey selection_key{};
+  bool selection_valid = false;  // eligible/by_round hold selection_key's order for these candidates
   std::vector<Vec<D>> offsets;
   std::vector<double> rows;
 };

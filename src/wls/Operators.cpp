@@ -34,6 +34,7 @@ void gather(WlsWorkspace<D>& ws, std::span<const Vec<D>> x, const NeighborList& 
   const auto kept = std::remove_if(c.begin(), c.end(), [&](const Candidate<D>& a) { return a.r <= kCoincident * r_far; });
   coincident += static_cast<std::size_t>(c.end() - kept);
   c.erase(kept, c.end());
+  ws.impl().selection_valid = false;
   // The list is sorted already by contract; insertion sort costs one pass then and keeps ties stable.
   for (std::size_t a = 1; a < c.size(); ++a)
     for (std::size_t b = a; b > 0 && c[b].r < c[b - 1].r; --b) std::swap(c[b], c[b - 1]);
@@ -65,9 +66,11 @@ int group_of(const Rule& rule, const Vec<D>& d, double r) {
   return g;
 }
 
-// Appends up to target (plus ties) eligible candidates to chosen, groups taking turns by distance.
+// The eligible candidates of a rule, in round order: w.eligible (candidate positions),
+// w.eligible_rank (round of each) and w.by_round (positions in eligible, by round, distance
+// order within a round).
 template <int D>
-void select_balanced(WlsWorkspace<D>& ws, const Rule& rule, int target) {
+void order_by_round(WlsWorkspace<D>& ws, const Rule& rule) {
   auto& w = ws.impl();
   const auto& c = w.candidates;
   std::array<int, 27> group_size{};
@@ -87,7 +90,21 @@ void select_balanced(WlsWorkspace<D>& ws, const Rule& rule, int target) {
   for (int q = 0; q < rounds; ++q) w.rank_start[q + 1] += w.rank_start[q];
   w.by_round.resize(w.eligible.size());
   for (std::size_t e = 0; e < w.eligible.size(); ++e) w.by_round[w.rank_start[w.eligible_rank[e]]++] = static_cast<int>(e);
+}
 
+// Appends up to target (plus ties) eligible candidates to chosen, groups taking turns by distance.
+// The round order depends only on the rule, so it is kept for the next call with the same rule
+// on the same candidates (the order-1 and order-2 stencils of one side).
+template <int D>
+void select_balanced(WlsWorkspace<D>& ws, const Rule& rule, int target) {
+  auto& w = ws.impl();
+  const auto& c = w.candidates;
+  const SelectionKey key{rule.central, rule.axis, rule.side, rule.cos_cone};
+  if (!(w.selection_valid && w.selection_key == key)) {
+    order_by_round(ws, rule);
+    w.selection_key = key;
+    w.selection_valid = true;
+  }
   const int capacity = max_stencil_size<D>() - static_cast<int>(w.chosen.size());
   const int available = static_cast<int>(w.by_round.size());
   int taken = std::min({target, available, capacity});
