@@ -136,12 +136,14 @@ void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
   counters_.order_used = {};
   const std::vector<Stencil> stencils = one_sided_stencils(D);
   const bool second = builds_second_order_operators();
-  // The sets of one call: axis a's right and left stencils at order 1, then (second order) at
-  // order 2; one call gathers each particle's candidates once for all of them.
+  // The sets of one call: axis a's right stencil at order 1 (and 2), then its left one; one call
+  // gathers each particle's candidates once for all of them, and the two orders of a side share
+  // their eligible-point order (Operators.cpp).
+  const int orders = second ? 2 : 1;
   auto options_of_axis = [&](int a) {
     std::vector<WlsOptions> sets;
-    for (int q = 1; q <= (second ? 2 : 1); ++q)
-      for (int side = 0; side < 2; ++side) {
+    for (int side = 0; side < 2; ++side)
+      for (int q = 1; q <= orders; ++q) {
         WlsOptions o;
         o.weight = options_.weight;
         o.order = q;
@@ -161,8 +163,8 @@ void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
       counters_.wls_qr_fits += ops.qr_fits;
     }
     for (int side = 0; side < 2; ++side) {
-      std::swap(first_[2 * a + side], axis_operators_[side]);
-      if (second) std::swap(second_[2 * a + side], axis_operators_[2 + side]);
+      std::swap(first_[2 * a + side], axis_operators_[orders * side]);
+      if (second) std::swap(second_[2 * a + side], axis_operators_[orders * side + 1]);
     }
   };
   first_.resize(stencils.size());

@@ -48,6 +48,7 @@ struct WlsWorkspace<D>::Impl {
   // Stencil selection; reserved once, grown only if a neighbour list is longer than any before.
   std::vector<Candidate<D>> candidates;
   std::vector<int> eligible, eligible_rank, rank_start, by_round, chosen;
+  int n_eligible = 0;  // valid entries of eligible, eligible_rank, by_round
   SelectionKey selection_key{};
   bool selection_valid = false;  // eligible/by_round hold selection_key's order for these candidates
   std::vector<Vec<D>> offsets;

@@ -73,23 +73,29 @@ template <int D>
 void order_by_round(WlsWorkspace<D>& ws, const Rule& rule) {
   auto& w = ws.impl();
   const auto& c = w.candidates;
+  const int n = static_cast<int>(c.size());
+  // Sized to the candidates (grown only), filled by index: w.n_eligible entries are valid.
+  if (static_cast<int>(w.eligible.size()) < n) {
+    w.eligible.resize(n);
+    w.eligible_rank.resize(n);
+    w.by_round.resize(n);
+  }
   std::array<int, 27> group_size{};
-  w.eligible.clear();
-  w.eligible_rank.clear();
-  int rounds = 0;
-  for (int k = 0; k < static_cast<int>(c.size()); ++k) {
+  int count = 0, rounds = 0;
+  for (int k = 0; k < n; ++k) {
     if (!eligible(rule, c[k].d, c[k].r)) continue;
     const int rank = group_size[group_of(rule, c[k].d, c[k].r)]++;
-    w.eligible.push_back(k);
-    w.eligible_rank.push_back(rank);
+    w.eligible[count] = k;
+    w.eligible_rank[count] = rank;
+    ++count;
     rounds = std::max(rounds, rank + 1);
   }
+  w.n_eligible = count;
   // Counting sort by round keeps distance order within a round.
   w.rank_start.assign(rounds + 1, 0);
-  for (const int rank : w.eligible_rank) ++w.rank_start[rank + 1];
+  for (int e = 0; e < count; ++e) ++w.rank_start[w.eligible_rank[e] + 1];
   for (int q = 0; q < rounds; ++q) w.rank_start[q + 1] += w.rank_start[q];
-  w.by_round.resize(w.eligible.size());
-  for (std::size_t e = 0; e < w.eligible.size(); ++e) w.by_round[w.rank_start[w.eligible_rank[e]]++] = static_cast<int>(e);
+  for (int e = 0; e < count; ++e) w.by_round[w.rank_start[w.eligible_rank[e]]++] = e;
 }
 
 // Appends up to target (plus ties) eligible candidates to chosen, groups taking turns by distance.
@@ -106,7 +112,7 @@ void select_balanced(WlsWorkspace<D>& ws, const Rule& rule, int target) {
     w.selection_valid = true;
   }
   const int capacity = max_stencil_size<D>() - static_cast<int>(w.chosen.size());
-  const int available = static_cast<int>(w.by_round.size());
+  const int available = w.n_eligible;
   int taken = std::min({target, available, capacity});
   if (taken > 0) {
     const int last = w.by_round[taken - 1];
