@@ -43,8 +43,12 @@ class Faces {
     s_.rate_mom.resize(n);
     s_.rate_E.resize(n);
     s_.motion.resize(n);
+    s_.faces.resize(s_.face_count);
+    s_.shears.resize(o_.shear_dissipation > 0.0 ? s_.face_count : 0);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
     for (std::int64_t i = 0; i < n; ++i) fit(static_cast<std::size_t>(i), q != ConservativeOrder::First);
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n; ++i) lower_faces(static_cast<std::size_t>(i), q);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
     for (std::int64_t i = 0; i < n; ++i) gather(static_cast<std::size_t>(i), q);
   }
@@ -142,7 +146,7 @@ class Faces {
     Vec<D> n;       // A / |A|
     FaceFlux flux;  // velocities along n
     Vec<D> shear;   // tangential force on lo (on hi: its negative)
-    Vec<D> u_t;     // tangential velocity of the face, for the work of `shear`
+    double work;    // shear . (tangential velocity of the face): the work of `shear` on lo
   };
 
   // The face between lo < hi (hi may be a mirror), computed from (lo, hi) alone so that both
@@ -167,7 +171,7 @@ class Faces {
     }
     f.flux = lagrangian_riemann(left, *a.eos, right, *b.eos);
     f.shear.setZero();
-    f.u_t.setZero();
+    f.work = 0.0;
     if (o_.shear_dissipation > 0.0) {
       Vec<D> ua = a.u, ub = b.u;
       if (q != ConservativeOrder::First) {
@@ -178,8 +182,44 @@ class Faces {
       jump -= jump.dot(f.n) * f.n;
       const double Za = sound_speed(*a.eos, a.P, a.V) / a.V, Zb = sound_speed(*b.eos, b.P, b.V) / b.V;
       f.shear = o_.shear_dissipation * 0.25 * (Za + Zb) * f.area * jump;
-      f.u_t = 0.5 * (ua + ub);
-      f.u_t -= f.u_t.dot(f.n) * f.n;
+      Vec<D> u_t = 0.5 * (ua + ub);
+      u_t -= u_t.dot(f.n) * f.n;
+      f.work = f.shear.dot(u_t);
+    }
+    return true;
+  }
+
+  // The faces of i with its higher partners (mirrors included), each computed once for both
+  // sides and stored without what the area vector gives (area and normal).
+  void lower_faces(std::size_t i, ConservativeOrder q) {
+    Face f;
+    for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(s_.pairs.indices[k]);
+      if (j < i) continue;
+      const Index id = s_.face_of[k];
+      if (!face(i, j, q, f)) {
+        s_.faces[id].A.setZero();
+        continue;
+      }
+      s_.faces[id] = {f.A, f.flux};
+      if (!s_.shears.empty()) s_.shears[id] = {f.shear, f.work};
+    }
+  }
+
+  // Stored face `id` in full; false for no face. area and n are computed as face() does.
+  bool stored_face(Index id, Face& f) const {
+    const PairFace<D>& stored = s_.faces[id];
+    f.A = stored.A;
+    f.area = f.A.norm();
+    if (!(f.area > 0.0)) return false;
+    f.n = f.A / f.area;
+    f.flux = stored.flux;
+    if (s_.shears.empty()) {
+      f.shear.setZero();
+      f.work = 0.0;
+    } else {
+      f.shear = s_.shears[id].force;
+      f.work = s_.shears[id].work;
     }
     return true;
   }
@@ -203,15 +243,17 @@ class Faces {
     Vec<D> mom = Vec<D>::Zero(), open = Vec<D>::Zero(), drift = Vec<D>::Zero();
     double faces = 0.0;
     Face f;
-    for (Index jj : s_.pairs.of(i)) {
-      const std::size_t j = static_cast<std::size_t>(jj);
+    for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
+      const std::size_t j = static_cast<std::size_t>(s_.pairs.indices[k]);
       const bool is_lo = i < j;  // a mirror is always hi
-      if (!face(is_lo ? i : j, is_lo ? j : i, q, f)) continue;
+      // A pair that j does not list has no stored face: computed here, from the same (lo, hi).
+      const Index id = s_.face_of[k];
+      if (!(id < 0 ? face(j, i, q, f) : stored_face(id, f))) continue;
       if (is_lo) {
         vol += f.area * f.flux.u_left;
         mom -= f.area * f.flux.P * f.n;
         mom += f.shear;
-        E += f.shear.dot(f.u_t);
+        E += f.work;
         E -= f.area * f.flux.P * f.flux.u_left;
         open -= f.A;
         drift += f.area * (f.flux.u_left - p_.u[i].dot(f.n)) * f.n;
@@ -220,7 +262,7 @@ class Faces {
         vol -= f.area * f.flux.u_right;
         mom += f.area * f.flux.P * f.n;
         mom -= f.shear;
-        E -= f.shear.dot(f.u_t);
+        E -= f.work;
         E += f.area * f.flux.P * f.flux.u_right;
         open += f.A;
         drift += f.area * (f.flux.u_right - p_.u[i].dot(f.n)) * f.n;
@@ -301,6 +343,58 @@ void kernel_sums(const Box<D>& box, double support, const BoundaryImages<D>& mir
   }
 }
 
+// The candidates within R_ij of each other at the positions x (particles) and s.mirror_x,
+// into s.pairs in the candidates' order.
+template <int D>
+void select_pairs(const std::vector<Vec<D>>& x, const BoundaryImages<D>& mirrors, const Box<D>& box, double support,
+                  const NeighborList& candidates, PairwiseScratch<D>& s) {
+  const std::size_t n = x.size();
+  auto position = [&](Index j) -> const Vec<D>& { return j < static_cast<Index>(n) ? x[j] : s.mirror_x[j - n]; };
+  auto spacing = [&](Index j) { return s.h[j < static_cast<Index>(n) ? j : mirrors.source[j - n]]; };
+  fill_rows(n, {}, threads_for(n / 4),
+            [&](std::size_t i, int, std::vector<Index>& out) {
+              for (Index j : candidates.of(i)) {
+                const double R = 0.5 * support * (s.h[i] + spacing(j));
+                if (box.displacement(x[i], position(j)).squaredNorm() < R * R) out.push_back(j);
+              }
+            },
+            s.pairs, s.rows);
+}
+
+// Numbers the faces of the pairs (see PairwiseScratch::face_of): row i's partners j > i in
+// order, row after row; the position of i in row j < i (bisection: rows sorted by index) gets
+// the face of that pair. Independent of the thread count.
+inline void number_faces(const NeighborList& pairs, std::vector<Index>& face_of, std::size_t& count) {
+  const std::int64_t n = static_cast<std::int64_t>(pairs.size());
+  face_of.resize(pairs.indices.size());
+  // Each row's count of higher partners, then their running sum as each row's first number.
+  std::vector<Index> first(static_cast<std::size_t>(n) + 1, 0);
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Index higher = 0;
+    for (Index j : pairs.of(i)) higher += j > i;
+    first[i + 1] = higher;
+  }
+  for (std::int64_t i = 0; i < n; ++i) first[i + 1] += first[i];
+  count = static_cast<std::size_t>(first[n]);
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
+    Index next = first[i];
+    for (Index k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k)
+      if (pairs.indices[k] > i) face_of[k] = next++;
+  }
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
+    for (Index k = pairs.offsets[i]; k < pairs.offsets[i + 1]; ++k) {
+      const Index j = pairs.indices[k];
+      if (j > i) continue;
+      const auto row = pairs.of(j);
+      const auto at = std::lower_bound(row.begin(), row.end(), static_cast<Index>(i));
+      face_of[k] = at != row.end() && *at == i ? face_of[pairs.offsets[j] + (at - row.begin())] : -1;
+    }
+  }
+}
+
 }  // namespace
 
 template <int D>
@@ -314,18 +408,9 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   s.h.assign(h.begin(), h.end());
   // Pairs within R_ij at the start; the stage reuses them (its particles moved by less than a
   // spacing, and the weight vanishes smoothly at R_ij).
-  s.pairs.offsets.assign(1, 0);
-  s.pairs.indices.clear();
   s.mirror_x = mirrors.x;
-  auto position = [&](Index j) -> const Vec<D>& { return j < static_cast<Index>(n) ? p.x[j] : s.mirror_x[j - n]; };
-  auto spacing = [&](Index j) { return s.h[j < static_cast<Index>(n) ? j : mirrors.source[j - n]]; };
-  for (std::size_t i = 0; i < n; ++i) {
-    for (Index j : candidates.of(i)) {
-      const double R = 0.5 * o.support * (s.h[i] + spacing(j));
-      if (box.displacement(p.x[i], position(j)).squaredNorm() < R * R) s.pairs.indices.push_back(j);
-    }
-    s.pairs.offsets.push_back(static_cast<Index>(s.pairs.indices.size()));
-  }
+  select_pairs<D>(p.x, mirrors, box, o.support, candidates, s);
+  number_faces(s.pairs, s.face_of, s.face_count);
   // Surface particles and those up to two pairs away: their open faces reach that far.
   s.near_surface.assign(n, 0);
   for (Index i : mirrors.surface) s.near_surface[i] = 1;

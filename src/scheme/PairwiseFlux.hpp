@@ -117,10 +117,30 @@ struct PairwiseOptions {
   double shear_dissipation = 0.0;  // alpha of the tangential face force (see above); 0: none
 };
 
+// The face between particles lo < hi (hi may be a mirror) at a stage, kept for both sides.
+template <int D>
+struct PairFace {
+  Vec<D> A;       // area vector from lo to hi; zero: no face (zero weight or area)
+  FaceFlux flux;  // velocities along A
+};
+// Its tangential force with shear dissipation.
+template <int D>
+struct PairShear {
+  Vec<D> force;  // on lo (on hi: its negative)
+  double work;   // force . (tangential velocity of the face): its work on lo
+};
+
 template <int D>
 struct PairwiseScratch {
   using Matrix = Eigen::Matrix<double, D, D>;
-  NeighborList pairs;        // neighbours within R_ij at the step's start (symmetric)
+  NeighborList pairs;        // neighbours within R_ij at the step's start (symmetric, rows by index)
+  RowBuildScratch rows;      // fill_rows' buffers for `pairs`
+  // Per position in `pairs`: its face in `faces`, numbered in the rows of the lower particle;
+  // -1 for a pair that only the higher particle lists (then computed from that side).
+  std::vector<Index> face_of;
+  std::size_t face_count = 0;
+  std::vector<PairFace<D>> faces;    // at the stage
+  std::vector<PairShear<D>> shears;  // with shear dissipation only: of `faces`
   std::vector<double> h;     // local spacing at the step's start
   std::vector<Matrix> E_inv; // E_i^-1 at the stage's positions
   std::vector<Vec<D>> grad_V, grad_P;
@@ -141,7 +161,8 @@ struct PairwiseScratch {
 
 // Advances x, V, u, P of all particles by dt. `mirrors` are the wall mirrors of the fluid (no
 // ghosts) at the current positions, with the free-surface particles in `surface`; `candidates` are the neighbour lists of the particles
-// among particles followed by mirrors, within at least support * max(h) (self excluded);
+// among particles followed by mirrors, within at least support * max(h) (self excluded; rows sorted
+// by index as NeighborSearch::find_pairs gives them, or faces are computed from both sides);
 // h_i = (m V)^(1/D) at the current state.
 template <int D>
 ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
