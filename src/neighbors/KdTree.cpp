@@ -75,6 +75,17 @@ void KdTree<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& fou
 template <int D>
 void KdTree<D>::query(const Vec<D>& q, double radius, Index exclude, std::vector<Neighbor>& found,
                       std::vector<std::pair<std::uint32_t, double>>& scratch) const {
+  query_unordered(q, radius, exclude, found, scratch);
+  std::sort(found.begin(), found.end());
+  // With the slack a source can be reached from two images when radius is close to L/2.
+  found.erase(std::unique(found.begin(), found.end(),
+                          [](const Neighbor& a, const Neighbor& b) { return a.index == b.index; }),
+              found.end());
+}
+
+template <int D>
+void KdTree<D>::query_unordered(const Vec<D>& q, double radius, Index exclude, std::vector<Neighbor>& found,
+                                std::vector<std::pair<std::uint32_t, double>>& scratch) const {
   found.clear();
   const Tree& t = *tree_;
   if (t.points.empty()) return;
@@ -86,7 +97,6 @@ void KdTree<D>::query(const Vec<D>& q, double radius, Index exclude, std::vector
   const Vec<D> qw = t.box.wrap(q);
   std::array<std::array<double, 3>, D> shift;
   std::array<int, D> n_shift;
-  int n_images = 1;
   for (int k = 0; k < D; ++k) {
     shift[k][0] = 0.0;
     n_shift[k] = 1;
@@ -95,7 +105,6 @@ void KdTree<D>::query(const Vec<D>& q, double radius, Index exclude, std::vector
       if (qw[k] - t.box.lo[k] <= search_radius) shift[k][n_shift[k]++] = L;
       if (t.box.hi[k] - qw[k] <= search_radius) shift[k][n_shift[k]++] = -L;
     }
-    n_images *= n_shift[k];
   }
 
   const double search_radius2 = search_radius * search_radius;
@@ -116,13 +125,6 @@ void KdTree<D>::query(const Vec<D>& q, double radius, Index exclude, std::vector
       m[k] = 0;
     }
     if (k == D) break;
-  }
-  std::sort(found.begin(), found.end());
-  // With the slack a source can be reached from two images when radius is close to L/2.
-  if (n_images > 1) {
-    found.erase(std::unique(found.begin(), found.end(),
-                            [](const Neighbor& a, const Neighbor& b) { return a.index == b.index; }),
-                found.end());
   }
 }
 

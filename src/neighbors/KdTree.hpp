@@ -34,6 +34,10 @@ class KdTree {
   // The same within `radius` instead of the build radius (radius <= the build radius).
   void query(const Vec<D>& q, double radius, Index exclude, std::vector<Neighbor>& found,
              std::vector<std::pair<std::uint32_t, double>>& scratch) const;
+  // The same in no particular order, a source possibly twice (reached from two periodic images
+  // when radius is close to half the box): for callers that sort by index themselves.
+  void query_unordered(const Vec<D>& q, double radius, Index exclude, std::vector<Neighbor>& found,
+                       std::vector<std::pair<std::uint32_t, double>>& scratch) const;
 
  private:
   struct Tree;

@@ -78,6 +78,23 @@ SearchMethod NeighborSearch<D>::find(std::span<const Vec<D>> sources, std::span<
   return method;
 }
 
+namespace {
+
+// Rows 0..n_rows-1 of the transpose of `list`: row t holds the rows i that list t, ascending.
+void transpose_rows(const NeighborList& list, std::size_t n_rows, NeighborList& into) {
+  into.offsets.assign(n_rows + 1, 0);
+  for (Index t : list.indices)
+    if (static_cast<std::size_t>(t) < n_rows) ++into.offsets[t + 1];
+  for (std::size_t t = 0; t < n_rows; ++t) into.offsets[t + 1] += into.offsets[t];
+  into.indices.resize(static_cast<std::size_t>(into.offsets[n_rows]));
+  std::vector<Index> next(into.offsets.begin(), into.offsets.end() - 1);
+  for (std::size_t i = 0; i < list.size(); ++i)
+    for (Index t : list.of(i))
+      if (static_cast<std::size_t>(t) < n_rows) into.indices[next[t]++] = static_cast<Index>(i);
+}
+
+}  // namespace
+
 template <int D>
 void NeighborSearch<D>::find_pairs(std::span<const Vec<D>> sources, std::size_t n_queries, std::span<const double> radii,
                                    const Box<D>& box, NeighborList& list) {
@@ -91,36 +108,29 @@ void NeighborSearch<D>::find_pairs(std::span<const Vec<D>> sources, std::size_t 
     return;
   }
   tree_.build(sources, box, *std::max_element(radii.begin(), radii.end()));
-  // Own-radius lists of all sources, then each row joined with the sources that found it (sorted,
-  // duplicates removed: a distance test here could disagree with the tree's by an ulp).
-  NeighborList own;
+  // Own-radius lists of all sources (unordered), then each row joined with the sources that found
+  // it (sorted, duplicates removed: a distance test here could disagree with the tree's by an ulp).
   const int threads = threads_for(m / 4);
   if (parts_.size() < static_cast<std::size_t>(threads)) parts_.resize(threads);
   fill_rows(m, {}, threads,
             [&](std::size_t i, int t, std::vector<Index>& out) {
               Part& part = parts_[t];
-              tree_.query(sources[i], radii[i], static_cast<Index>(i), part.found, part.scratch);
+              tree_.query_unordered(sources[i], radii[i], static_cast<Index>(i), part.found, part.scratch);
               for (const auto& f : part.found) out.push_back(f.index);
             },
-            own, rows_);
-  std::vector<std::vector<Index>> added(n_queries);
-  for (std::size_t i = 0; i < m; ++i)
-    for (Index j : own.of(i)) {
-      const auto js = static_cast<std::size_t>(j);
-      if (js < n_queries) added[js].push_back(static_cast<Index>(i));
-    }
-  list.offsets.assign(1, 0);
-  list.indices.clear();
-  for (std::size_t i = 0; i < n_queries; ++i) {
-    const auto row = own.of(i);
-    const std::size_t start = list.indices.size();
-    list.indices.insert(list.indices.end(), row.begin(), row.end());
-    list.indices.insert(list.indices.end(), added[i].begin(), added[i].end());
-    const auto first = list.indices.begin() + static_cast<std::ptrdiff_t>(start);
-    std::sort(first, list.indices.end());
-    list.indices.erase(std::unique(first, list.indices.end()), list.indices.end());
-    list.offsets.push_back(static_cast<Index>(list.indices.size()));
-  }
+            own_, rows_);
+  transpose_rows(own_, n_queries, found_by_);
+  fill_rows(n_queries, {}, threads_for(n_queries / 4),
+            [&](std::size_t i, int, std::vector<Index>& out) {
+              const std::size_t start = out.size();
+              const auto own = own_.of(i), found_by = found_by_.of(i);
+              out.insert(out.end(), own.begin(), own.end());
+              out.insert(out.end(), found_by.begin(), found_by.end());
+              const auto row = out.begin() + static_cast<std::ptrdiff_t>(start);
+              std::sort(row, out.end());
+              out.erase(std::unique(row, out.end()), out.end());
+            },
+            list, merge_rows_);
 }
 
 template <int D>

@@ -75,6 +75,9 @@ class NeighborSearch {
   KdTree<D> tree_;
   std::vector<Part> parts_;
   RowBuildScratch rows_;
+  // find_pairs: the own-radius lists, their transpose over the queries, the joined rows' buffers.
+  NeighborList own_, found_by_;
+  RowBuildScratch merge_rows_;
 };
 
 // Neighbours among `sources` of each point of `queries`. With queries_are_sources, query i is

@@ -43,6 +43,9 @@ class Faces {
     s_.rate_mom.resize(n);
     s_.rate_E.resize(n);
     s_.motion.resize(n);
+    s_.K.resize(n);
+    s_.Z.resize(n);
+    s_.impedance.resize(o_.shear_dissipation > 0.0 ? n : 0);
     s_.faces.resize(s_.face_count);
     s_.shears.resize(o_.shear_dissipation > 0.0 ? s_.face_count : 0);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
@@ -85,9 +88,13 @@ class Faces {
     return wendland(d.norm() / (0.5 * o_.support * (a.h + b.h)));
   }
 
-  // E_i^-1 and, for second order, the WLS gradients of V, u and P.
+  // E_i^-1 and, for second order, the WLS gradients of V, u and P; the particle's K, sqrt(K) and
+  // (with shear dissipation) rho c, which its faces use.
   void fit(std::size_t i, bool gradients) {
     const Site a = site(i);
+    s_.K[i] = bulk_modulus_K(*a.eos, a.P, a.V);
+    s_.Z[i] = std::sqrt(s_.K[i]);
+    if (!s_.impedance.empty()) s_.impedance[i] = sound_speed(*a.eos, a.P, a.V) / a.V;
     Matrix E = Matrix::Zero();
     Vec<D> gV = Vec<D>::Zero(), gP = Vec<D>::Zero();
     Matrix gu = Matrix::Zero();
@@ -124,7 +131,7 @@ class Faces {
                                      reflect(j, s_.grad_P[i]).dot(d)};
     std::array<double, 3> behind;
     for (int k = 0; k < 3; ++k) behind[k] = 2.0 * grad[k] - ahead[k];
-    const double K = bulk_modulus_K(*a.eos, w.P, w.V), Z = std::sqrt(K);
+    const double K = s_.K[i], Z = s_.Z[i];
     auto characteristics = [&](const std::array<double, 3>& v) {
       return std::array<double, 3>{v[2] + K * v[0], v[2] + Z * v[1], v[2] - Z * v[1]};
     };
@@ -180,7 +187,7 @@ class Faces {
       }
       Vec<D> jump = ub - ua;
       jump -= jump.dot(f.n) * f.n;
-      const double Za = sound_speed(*a.eos, a.P, a.V) / a.V, Zb = sound_speed(*b.eos, b.P, b.V) / b.V;
+      const double Za = s_.impedance[lo], Zb = s_.impedance[source(hi)];
       f.shear = o_.shear_dissipation * 0.25 * (Za + Zb) * f.area * jump;
       Vec<D> u_t = 0.5 * (ua + ub);
       u_t -= u_t.dot(f.n) * f.n;

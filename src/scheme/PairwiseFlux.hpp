@@ -144,6 +144,7 @@ struct PairwiseScratch {
   std::vector<double> h;     // local spacing at the step's start
   std::vector<Matrix> E_inv; // E_i^-1 at the stage's positions
   std::vector<Vec<D>> grad_V, grad_P;
+  std::vector<double> K, Z, impedance;  // bulk modulus K, sqrt(K) and rho c at the stage
   std::vector<Matrix> grad_u;  // row k: grad of u_k
   std::vector<double> rate_vol, rate_E;
   std::vector<Vec<D>> rate_mom;

@@ -191,26 +191,27 @@ double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
     // Per pair of neighbours: their distance over the larger sound speed plus their closing
     // speed. The global l_min / max(c, |u|) pairs the smallest gap (Sedov's compressed shell)
     // with the largest sound speed (its hot, rarefied centre) and was 50 times smaller.
+    // The lists of find_pairs are symmetric among particles and a pair's bound is the same bits
+    // from either side, so each pair of particles is taken once, from its lower particle.
     const std::size_t n = p.size();
+    const std::int64_t count = static_cast<std::int64_t>(n);
+    std::vector<double> sound(n);
+#pragma omp parallel for schedule(static) if (count >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < count; ++i) sound[i] = sound_speed(materials_[p.material[i]], p.P[i], p.V[i]);
     auto velocity = [&](Index j) {
       return j < static_cast<Index>(n) ? p.u[j] : reflected<D>(images_, j - n, p.u[images_.source[j - n]]);
     };
-    auto sound = [&](Index j) {
-      const std::size_t i = j < static_cast<Index>(n) ? static_cast<std::size_t>(j) : images_.source[j - n];
-      return sound_speed(materials_[p.material[i]], p.P[i], p.V[i]);
-    };
     double dt = std::numeric_limits<double>::infinity();
-    const std::int64_t count = static_cast<std::int64_t>(n);
 #pragma omp parallel for reduction(min : dt) schedule(static) if (count >= kMinParallelParticles)
     for (std::int64_t i = 0; i < count; ++i) {
-      const double ci = sound(static_cast<Index>(i));
       for (Index j : neighbors_.of(i)) {
+        if (j < i) continue;
         const Vec<D> d = box_.displacement(p.x[i], sources_[j]);
         const double r = d.norm();
         const double closing = std::max(0.0, -(velocity(j) - p.u[i]).dot(d) / r);
         const std::size_t sj = j < static_cast<Index>(n) ? static_cast<std::size_t>(j) : images_.source[j - n];
         const double gap = options_.kernel_volumes ? std::max(r, 0.5 * (h_[i] + h_[sj])) : r;
-        dt = std::min(dt, gap / (std::max(ci, sound(j)) + closing));
+        dt = std::min(dt, gap / (std::max(sound[i], sound[sj]) + closing));
       }
     }
     return cfl * dt;
