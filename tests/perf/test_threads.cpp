@@ -1,8 +1,9 @@
 // Threaded particle loops give bit-identical results to the serial run: a 2D Sod-like jump
 // across x with walls in x and periodic y, Beam-Warming limited (limiter, first-order fallback,
 // wall mirrors all active), ten native steps with 1 and with 2 OpenMP threads, then the
-// method-of-lines right-hand side (limited, order 2) at the final state. Exact equality is the
-// contract: each particle writes only its own outputs and the only reductions are min/max.
+// method-of-lines right-hand side (limited, order 2) at the final state; the same steps in the
+// 2D flux form. Exact equality is the contract: each particle writes only its own outputs and
+// the only reductions are min/max.
 #include <catch2/catch.hpp>
 
 #include <vector>
@@ -58,18 +59,28 @@ struct Tube {
   }
 };
 
-Run run(int threads) {
+// Ten native steps of the jump with `threads` threads (the particle form unless `conservative`).
+Particles<2> native_run(int threads, const NativeOptions& o, StepCounters& counters) {
   set_threads(threads);
+  const auto [box, kinds] = Tube();
+  NativeStepper<2> stepper(box, kinds, {Polytropic{1.4}}, o);
+  Particles<2> p = jump(200, 20, box);
+  for (int s = 0; s < 10; ++s) {
+    stepper.prepare(p);
+    stepper.step(p, stepper.stable_dt(p, 0.5));
+  }
+  counters = stepper.counters();
+  set_threads(1);
+  return p;
+}
+
+Run run(int threads) {
   const auto [box, kinds] = Tube();
   NativeOptions o;
   o.method = SchemeMethod::BeamWarmingLimited;
-  NativeStepper<2> stepper(box, kinds, {Polytropic{1.4}}, o);
-  Run r{jump(200, 20, box), {}, {}};
-  for (int s = 0; s < 10; ++s) {
-    stepper.prepare(r.p);
-    stepper.step(r.p, stepper.stable_dt(r.p, 0.5));
-  }
-  r.counters = stepper.counters();
+  Run r;
+  r.p = native_run(threads, o, r.counters);
+  set_threads(threads);
   MolOptions mo;
   mo.spatial_order = 2;
   mo.limited = true;
@@ -103,6 +114,30 @@ TEST_CASE("2 threads reproduce the serial native steps and MOL rhs bit for bit",
   double u_max = 0.0;
   for (const auto& u : one.p.u) u_max = std::max(u_max, u.norm());
   CHECK(u_max > 0.1);
+}
+
+TEST_CASE("2 threads reproduce the serial steps of the 2D flux form bit for bit", "[threads]") {
+  // Pairs, faces (with the shear term), kernel sums and the pairwise time step all in play.
+  NativeOptions o;
+  o.method = SchemeMethod::BeamWarmingLimited;
+  o.conservative = true;
+  o.shear_dissipation = 1.0;
+  for (const bool kernel : {false, true}) {
+    o.kernel_volumes = kernel;
+    StepCounters c1, c2;
+    const Particles<2> one = native_run(1, o, c1), two = native_run(2, o, c2);
+    REQUIRE(one.size() == two.size());
+    std::size_t differing = 0;
+    double u_max = 0.0;
+    for (std::size_t i = 0; i < one.size(); ++i) {
+      if (!(one.x[i] == two.x[i] && one.u[i] == two.u[i] && one.V[i] == two.V[i] && one.P[i] == two.P[i])) ++differing;
+      u_max = std::max(u_max, one.u[i].norm());
+    }
+    CHECK(differing == 0);
+    CHECK(c1.lowered_to_first_order == c2.lowered_to_first_order);
+    CHECK(c1.kept_old_state == c2.kept_old_state);
+    CHECK(u_max > 0.1);
+  }
 }
 
 namespace {
