@@ -187,6 +187,10 @@ struct MonomialProducts {
 // (rank_tolerance, 1e-7 by default) exactly as before.
 constexpr double kNormalEquationsPivot = 1e-3;
 
+// Loops over the compile-time monomial count are unrolled completely where M is small (GCC and
+// Clang read this pragma; it changes no result).
+#define LPM_UNROLL _Pragma("GCC unroll 12")
+
 enum class NormalFit { done, needs_qr };
 
 // The fit by normal equations G z = e_k, G = sum_j w_j phi_j phi_j^T (offsets scaled by h),
@@ -224,8 +228,10 @@ NormalFit fit_normal_equations(std::span<const Vec<D>> offsets, const WlsOptions
       wj = sw * sw;
     }
     w[j] = wj;
+    LPM_UNROLL
     for (int a = 0; a < M; ++a) {
       const double wa = wj * phi[j][a];
+      LPM_UNROLL
       for (int b = 0; b <= a; ++b) G[a][b] += wa * phi[j][b];
     }
   }
@@ -252,10 +258,16 @@ NormalFit fit_normal_equations(std::span<const Vec<D>> offsets, const WlsOptions
     G[k][k] = l;
     const double inv_l = 1.0 / l;
     for (int i = k + 1; i < M; ++i) G[i][k] *= inv_l;
-    for (int i = k + 1; i < M; ++i)
+    LPM_UNROLL
+    for (int i = k + 1; i < M; ++i) {
+      LPM_UNROLL
       for (int j = k + 1; j <= i; ++j) G[i][j] -= G[i][k] * G[j][k];
-    for (int i = k + 1; i < M; ++i)
+    }
+    LPM_UNROLL
+    for (int i = k + 1; i < M; ++i) {
+      LPM_UNROLL
       for (int j = i + 1; j < M; ++j) G[i][j] = G[j][i];
+    }
   }
   std::array<int, M> position;  // of each monomial in the pivoted order
   for (int i = 0; i < M; ++i) position[perm[i]] = i;
@@ -284,6 +296,7 @@ NormalFit fit_normal_equations(std::span<const Vec<D>> offsets, const WlsOptions
     double* row = rows + r * static_cast<std::size_t>(n);
     for (int j = 0; j < n; ++j) {
       double v = 0.0;
+      LPM_UNROLL
       for (int a = 0; a < M; ++a) v += phi[j][a] * z[a];
       row[j] = w[j] * v * factor;
     }
