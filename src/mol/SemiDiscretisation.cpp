@@ -26,14 +26,6 @@ void check_size(std::size_t got, std::size_t want, const char* what) {
                                 std::to_string(want));
 }
 
-// Swaps the operator sets of `stencils` into [axis][0 for side -1, 1 for side +1]; `sets` gets
-// the storage of the previous ones for the next build.
-template <int D>
-void distribute(std::vector<WlsOperators<D>>& sets, const std::vector<Stencil>& stencils,
-                std::array<std::array<WlsOperators<D>, 2>, D>& into) {
-  for (std::size_t k = 0; k < sets.size(); ++k) std::swap(into[stencils[k].axis][stencils[k].side < 0 ? 0 : 1], sets[k]);
-}
-
 }  // namespace
 
 template <int D>
@@ -242,31 +234,33 @@ void SemiDiscretisation<D>::build_operators_now() {
   const int p = options_.spatial_order;
   const bool limit = options_.limited && p >= 2;
   const std::span<const Vec<D>> src(sources_);
-  WlsOptions o;
-  o.weight = options_.weight;
-  o.order = p;
-  o.second_derivatives = limit && p == 2;  // the limiter's curvatures
-  o.axis_rows_only = true;  // axis k applies only d/dx_k and d2/dx_k^2
-  const std::vector<Stencil> one_sided = one_sided_stencils(D, StencilKind::one_sided);
-  auto build = [&](const std::vector<Stencil>& stencils, std::array<std::array<WlsOperators<D>, 2>, D>& into,
-                   std::vector<WlsOperators<D>>& built) {
-    build_operator_sets<D>(src, neighbors_, box_, o, stencils, built, build_scratch_);
-    distribute<D>(built, stencils, into);
+  // Every set in one call, grouped by stencil side so that each particle's candidates are
+  // gathered once and the sets of one side share their eligible-point order (Operators.cpp):
+  // per one-sided stencil, the fit of order p (upwind-biased for p >= 3; with the limiter's
+  // curvatures at p = 2), then with the limiter the order-2 curvature fit (p >= 3) and the
+  // order-1 fit.
+  enum Role { high, curvature, first };
+  std::vector<WlsOptions> sets;
+  std::vector<std::pair<Role, Stencil>> roles;
+  auto add = [&](Role role, int order, bool second, Stencil stencil) {
+    WlsOptions o;
+    o.weight = options_.weight;
+    o.order = order;
+    o.second_derivatives = second;
+    o.axis_rows_only = true;  // axis k applies only d/dx_k and d2/dx_k^2
+    o.stencil = stencil;
+    sets.push_back(o);
+    roles.emplace_back(role, stencil);
   };
-  if (p >= 3) {
-    build(one_sided_stencils(D, StencilKind::upwind_biased), high_, built_[0]);
-  } else {
-    build(one_sided, high_, built_[0]);
+  for (const Stencil& st : one_sided_stencils(D, StencilKind::one_sided)) {
+    add(high, p, limit && p == 2, p >= 3 ? Stencil{StencilKind::upwind_biased, st.axis, st.side} : st);
+    if (limit && p >= 3) add(curvature, 2, true, st);
+    if (limit) add(first, 1, false, st);
   }
-  if (limit) {
-    if (p >= 3) {
-      o.order = 2;
-      o.second_derivatives = true;
-      build(one_sided, curvature_, built_[1]);
-    }
-    o.order = 1;
-    o.second_derivatives = false;
-    build(one_sided, first_, built_[2]);
+  build_operator_sets<D>(src, neighbors_, box_, std::span<const WlsOptions>(sets), built_, build_scratch_);
+  for (std::size_t k = 0; k < sets.size(); ++k) {
+    auto& into = roles[k].first == high ? high_ : roles[k].first == curvature ? curvature_ : first_;
+    std::swap(into[roles[k].second.axis][roles[k].second.side < 0 ? 0 : 1], built_[k]);
   }
 }
 

@@ -175,7 +175,7 @@ class SemiDiscretisation {
   RowBuildScratch rows_;
   // A build's sets, swapped into place, one buffer per destination (high_, curvature_, first_)
   // so that each keeps its own storage.
-  std::array<std::vector<WlsOperators<D>>, 3> built_;
+  std::vector<WlsOperators<D>> built_;
   OperatorBuildScratch<D> build_scratch_;
   BoundaryImages<D> images_;
   std::vector<Vec<D>> sources_;

@@ -179,11 +179,15 @@ void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
       for (std::size_t i = 0; i < n; ++i) velocity_[k][i] = p.u[i][k];
       if (has_images_) extend_velocity<D>(images_, std::span<const double>(velocity_[k].data(), n), k, velocity_[k]);
     }
+    moved_.resize(m);
+    const std::int64_t count = static_cast<std::int64_t>(m);
     for (int a = 0; a < D; ++a) {
-      moved_.assign(sources_.begin(), sources_.end());
-      for (std::size_t i = 0; i < m; ++i)
+#pragma omp parallel for schedule(static) if (count >= kMinParallelParticles)
+      for (std::int64_t i = 0; i < count; ++i) {
+        moved_[i] = sources_[i];
         for (int k = 0; k < D; ++k)
           if (k != a) moved_[i][k] += 0.5 * dt * velocity_[k][i];
+      }
       build(moved_, a);
     }
   }

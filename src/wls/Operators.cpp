@@ -221,11 +221,18 @@ template <int D>
 void check_range(std::span<const Vec<D>> positions, const NeighborList& neighbors, std::size_t first, std::size_t last) {
   if (first > last || last > neighbors.size() || last > positions.size())
     throw std::invalid_argument("build_operators: query range outside the neighbour list or positions");
-  for (Index k = neighbors.offsets[first]; k < neighbors.offsets[last]; ++k) {
-    const Index j = neighbors.indices[k];
-    if (j < 0 || static_cast<std::size_t>(j) >= positions.size())
-      throw std::invalid_argument("build_operators: neighbour index " + std::to_string(j) + " out of range");
+  // Bounds first (a loop the compiler vectorises), the offending index only when they fail.
+  const auto begin = neighbors.indices.begin() + neighbors.offsets[first];
+  const auto end = neighbors.indices.begin() + neighbors.offsets[last];
+  Index lo = 0, hi = 0;
+  for (auto it = begin; it != end; ++it) {
+    lo = std::min(lo, *it);
+    hi = std::max(hi, *it);
   }
+  if (lo >= 0 && static_cast<std::size_t>(hi) < positions.size()) return;
+  for (auto it = begin; it != end; ++it)
+    if (*it < 0 || static_cast<std::size_t>(*it) >= positions.size())
+      throw std::invalid_argument("build_operators: neighbour index " + std::to_string(*it) + " out of range");
 }
 
 // Rows of queries [first, last) into `sets` (offsets from 0), reusing their storage. Never throws
