@@ -85,9 +85,15 @@ void CellList<D>::build(std::span<const Vec<D>> sources, const Box<D>& box, doub
 
   const auto e = search_extent(sources, box);
   const double max_cells = std::max(1.0, max_cells_per_point * static_cast<double>(sources.size()));
-  double width = min_cell_width(e, radius);
+  // Cells of half the radius, two on each side of the query's: the cells a query scans then
+  // hold about 2.5 times the sphere's volume in 3D (after the pruning in query) instead of 6.4
+  // for 3^3 cells of the radius.
+  const double full_width = min_cell_width(e, radius);
+  double width = 0.5 * full_width;
   // Too many (mostly empty) cells for the points: coarsen rather than exhaust memory.
   while (count_cells(e, box, width) > max_cells) width *= 1.5;
+  reach_ = width >= full_width ? 1 : 2;
+  prune_distance2_ = full_width * full_width;
   grid_ = make_grid(e, box, width);
   inverse_cell_size_ = grid_.cell_size.cwiseInverse();
 
@@ -135,32 +141,29 @@ std::array<double, D> CellList<D>::cell_coordinate(const Vec<D>& x) const {
 }
 
 template <int D>
-int CellList<D>::runs_to_visit(const std::array<double, D>& c, int k, std::array<CellRun, 2>& runs) const {
+int CellList<D>::cells_to_visit(const std::array<double, D>& c, const Vec<D>& q, int k, AxisCells& out) const {
   const auto n = static_cast<long long>(grid_.cells_along[k]);
+  int count = 0;
   if (box_.periodic[k]) {
-    // Fewer than 4 cells: the three around any cell are all of them, each visited once.
-    if (n <= 3) {
-      runs[0] = {0, n - 1};
-      return 1;
+    // Not pruned: the minimum image makes every visited cell's points near q.
+    if (n <= 2 * reach_ + 1) {
+      for (long long m = 0; m < n; ++m) out.cell[count] = m, out.gap2[count++] = 0.0;
+      return count;
     }
     const auto ck = static_cast<long long>(std::clamp(c[k], 0.0, static_cast<double>(n - 1)));
-    if (ck == 0) {
-      runs[0] = {0, 1};
-      runs[1] = {n - 1, n - 1};
-      return 2;
-    }
-    if (ck == n - 1) {
-      runs[0] = {0, 0};
-      runs[1] = {n - 2, n - 1};
-      return 2;
-    }
-    runs[0] = {ck - 1, ck + 1};
-    return 1;
+    for (long long m = ck - reach_; m <= ck + reach_; ++m) out.cell[count] = (m % n + n) % n, out.gap2[count++] = 0.0;
+    return count;
   }
-  // Clamping to [-1, n] first keeps far-away queries representable; it only widens the scan.
-  const auto ck = static_cast<long long>(std::clamp(c[k], -1.0, static_cast<double>(n)));
-  runs[0] = {std::max(0LL, ck - 1), std::min(n - 1, ck + 1)};
-  return runs[0].first <= runs[0].last ? 1 : 0;
+  // Clamping to [-reach, n - 1 + reach] first keeps far-away queries representable; it only
+  // widens the scan. gap2: squared distance from q to the cell's slab along k.
+  const auto ck = static_cast<long long>(std::clamp(c[k], static_cast<double>(-reach_), static_cast<double>(n - 1 + reach_)));
+  for (long long m = std::max(0LL, ck - reach_); m <= std::min(n - 1, ck + reach_); ++m) {
+    const double lo = grid_.origin[k] + static_cast<double>(m) * grid_.cell_size[k];
+    const double gap = std::max({0.0, lo - q[k], q[k] - (lo + grid_.cell_size[k])});
+    out.cell[count] = m;
+    out.gap2[count++] = gap * gap;
+  }
+  return count;
 }
 
 template <int D>
@@ -168,37 +171,47 @@ void CellList<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& f
   found.clear();
   if (sorted_index_.empty()) return;
 
-  // Along axis 0 neighbouring cells are contiguous in the sorted arrays, so each run of cells
-  // there is one scan; along the other axes the cells to visit are listed as offsets.
+  // Cells within reach along each axis; a combination whose slab gaps already exceed the
+  // radius (plus the search slack) cannot hold a neighbour and is skipped. Along axis 0
+  // neighbouring cells are contiguous in the sorted arrays, so each run of them is one scan.
   const auto c = cell_coordinate(q);
-  std::array<CellRun, 2> runs0;
-  const int n_runs0 = runs_to_visit(c, 0, runs0);
-  if (n_runs0 == 0) return;
-  std::array<std::array<std::size_t, 3>, D> offset;
-  std::array<int, D> n_offset{};
-  for (int k = 1; k < D; ++k) {
-    std::array<CellRun, 2> runs;
-    const int n_runs = runs_to_visit(c, k, runs);
-    if (n_runs == 0) return;
-    for (int r = 0; r < n_runs; ++r) {
-      for (long long m = runs[r].first; m <= runs[r].last; ++m) offset[k][n_offset[k]++] = m * stride_[k];
-    }
+  std::array<AxisCells, D> axes;
+  std::array<int, D> count;
+  for (int k = 0; k < D; ++k) {
+    count[k] = cells_to_visit(c, q, k, axes[k]);
+    if (count[k] == 0) return;
   }
-
+  auto scan = [&](Index begin, Index end) {
+    for (Index s = begin; s < end; ++s) {
+      const double d2 = squared_distance(box_, q, sorted_position_[s]);
+      if (d2 <= radius2_ && sorted_index_[s] != exclude) found.push_back({sorted_index_[s], d2});
+    }
+  };
   std::array<int, D> m{};
   while (true) {
     std::size_t base = 0;
-    for (int k = 1; k < D; ++k) base += offset[k][m[k]];
-    for (int r = 0; r < n_runs0; ++r) {
-      const Index end = cell_start_[base + runs0[r].last + 1];
-      for (Index s = cell_start_[base + runs0[r].first]; s < end; ++s) {
-        const double d2 = squared_distance(box_, q, sorted_position_[s]);
-        if (d2 <= radius2_ && sorted_index_[s] != exclude) found.push_back({sorted_index_[s], d2});
+    double gap2 = 0.0;
+    for (int k = 1; k < D; ++k) {
+      base += static_cast<std::size_t>(axes[k].cell[m[k]]) * stride_[k];
+      gap2 += axes[k].gap2[m[k]];
+    }
+    if (gap2 <= prune_distance2_) {
+      long long first = -1, last = -1;  // the current run of axis-0 cells
+      for (int r = 0; r < count[0]; ++r) {
+        if (gap2 + axes[0].gap2[r] > prune_distance2_) continue;
+        const long long cell = axes[0].cell[r];
+        if (first >= 0 && cell == last + 1) {
+          last = cell;
+          continue;
+        }
+        if (first >= 0) scan(cell_start_[base + first], cell_start_[base + last + 1]);
+        first = last = cell;
       }
+      if (first >= 0) scan(cell_start_[base + first], cell_start_[base + last + 1]);
     }
     int k = 1;
     for (; k < D; ++k) {
-      if (++m[k] < n_offset[k]) break;
+      if (++m[k] < count[k]) break;
       m[k] = 0;
     }
     if (k >= D) break;

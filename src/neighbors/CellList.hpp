@@ -1,7 +1,8 @@
 #pragma once
-// Fixed-radius neighbour search by cell lists: sources are binned into uniform cells no smaller
-// than the radius (counting sort into contiguous arrays), and a query scans the 3^D cells
-// around its own. Suited to near-uniform distributions. Reusable: build() keeps its buffers,
+// Fixed-radius neighbour search by cell lists: sources are binned into uniform cells of half the
+// radius (counting sort into contiguous arrays; larger when that would make too many cells), and
+// a query scans the cells within reach of its own, skipping those whose distance exceeds the
+// radius. Suited to near-uniform distributions. Reusable: build() keeps its buffers,
 // and query() allocates nothing once `found` has grown to the largest neighbourhood.
 #include <array>
 #include <cstddef>
@@ -50,15 +51,20 @@ class CellList {
   const std::vector<Index>& cell_order() const { return sorted_index_; }
 
  private:
-  struct CellRun {
-    long long first, last;  // inclusive range of cell coordinates along one axis
+  // The cells a query visits along one axis (at most 2 reach + 1) and the squared distance
+  // from the query to each one's slab (0 on periodic axes).
+  struct AxisCells {
+    std::array<long long, 5> cell;
+    std::array<double, 5> gap2;
   };
   std::array<double, D> cell_coordinate(const Vec<D>& x) const;
   // Runs of cells within one cell of coordinate c along axis k; returns how many (0 to 2).
-  int runs_to_visit(const std::array<double, D>& c, int k, std::array<CellRun, 2>& runs) const;
+  int cells_to_visit(const std::array<double, D>& c, const Vec<D>& q, int k, AxisCells& out) const;
 
   Box<D> box_;
   double radius2_ = 0.0;
+  int reach_ = 1;                 // cells visited on each side of the query's, per axis
+  double prune_distance2_ = 0.0;  // (radius + search slack)^2: cells farther are skipped
   CellGrid<D> grid_;
   Vec<D> inverse_cell_size_ = Vec<D>::Ones();
   std::array<std::size_t, D> stride_{};
