@@ -85,11 +85,12 @@ void CellList<D>::build(std::span<const Vec<D>> sources, const Box<D>& box, doub
 
   const auto e = search_extent(sources, box);
   const double max_cells = std::max(1.0, max_cells_per_point * static_cast<double>(sources.size()));
-  // Cells of half the radius, two on each side of the query's: the cells a query scans then
-  // hold about 2.5 times the sphere's volume in 3D (after the pruning in query) instead of 6.4
-  // for 3^3 cells of the radius.
+  // 3D: cells of half the radius, two on each side of the query's, so that the cells a query
+  // scans (after the pruning in query) hold about 2.5 times the sphere's volume instead of 6.4
+  // for 3^3 cells of the radius; the ball's search 14 % cheaper. In 1D and 2D the extra cells
+  // cost more than they save (2D disk: 16 % more instructions), so cells stay one radius wide.
   const double full_width = min_cell_width(e, radius);
-  double width = 0.5 * full_width;
+  double width = D == 3 ? 0.5 * full_width : full_width;
   // Too many (mostly empty) cells for the points: coarsen rather than exhaust memory.
   while (count_cells(e, box, width) > max_cells) width *= 1.5;
   reach_ = width >= full_width ? 1 : 2;
@@ -157,9 +158,13 @@ int CellList<D>::cells_to_visit(const std::array<double, D>& c, const Vec<D>& q,
   // Clamping to [-reach, n - 1 + reach] first keeps far-away queries representable; it only
   // widens the scan. gap2: squared distance from q to the cell's slab along k.
   const auto ck = static_cast<long long>(std::clamp(c[k], static_cast<double>(-reach_), static_cast<double>(n - 1 + reach_)));
+  // Cells a radius wide (reach 1) are never all beyond it: no gaps to compute then.
   for (long long m = std::max(0LL, ck - reach_); m <= std::min(n - 1, ck + reach_); ++m) {
-    const double lo = grid_.origin[k] + static_cast<double>(m) * grid_.cell_size[k];
-    const double gap = std::max({0.0, lo - q[k], q[k] - (lo + grid_.cell_size[k])});
+    double gap = 0.0;
+    if (reach_ > 1) {
+      const double lo = grid_.origin[k] + static_cast<double>(m) * grid_.cell_size[k];
+      gap = std::max({0.0, lo - q[k], q[k] - (lo + grid_.cell_size[k])});
+    }
     out.cell[count] = m;
     out.gap2[count++] = gap * gap;
   }
@@ -187,6 +192,25 @@ void CellList<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& f
       if (d2 <= radius2_ && sorted_index_[s] != exclude) found.push_back({sorted_index_[s], d2});
     }
   };
+  // Runs of consecutive axis-0 cells among the visited ones (`keep` selects them).
+  struct Run {
+    long long first, last;
+  };
+  auto runs_of = [&](auto&& keep, std::array<Run, 5>& runs) {
+    int n = 0;
+    for (int r = 0; r < count[0]; ++r) {
+      if (!keep(r)) continue;
+      const long long cell = axes[0].cell[r];
+      if (n > 0 && cell == runs[n - 1].last + 1) {
+        runs[n - 1].last = cell;
+      } else {
+        runs[n++] = {cell, cell};
+      }
+    }
+    return n;
+  };
+  std::array<Run, 5> all_runs, runs;
+  const int n_all_runs = runs_of([](int) { return true; }, all_runs);
   std::array<int, D> m{};
   while (true) {
     std::size_t base = 0;
@@ -196,18 +220,11 @@ void CellList<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& f
       gap2 += axes[k].gap2[m[k]];
     }
     if (gap2 <= prune_distance2_) {
-      long long first = -1, last = -1;  // the current run of axis-0 cells
-      for (int r = 0; r < count[0]; ++r) {
-        if (gap2 + axes[0].gap2[r] > prune_distance2_) continue;
-        const long long cell = axes[0].cell[r];
-        if (first >= 0 && cell == last + 1) {
-          last = cell;
-          continue;
-        }
-        if (first >= 0) scan(cell_start_[base + first], cell_start_[base + last + 1]);
-        first = last = cell;
-      }
-      if (first >= 0) scan(cell_start_[base + first], cell_start_[base + last + 1]);
+      // Cells a radius wide (reach 1) are never beyond it: every visited cell is scanned.
+      const int n_runs = reach_ == 1 ? n_all_runs
+                                     : runs_of([&](int r) { return gap2 + axes[0].gap2[r] <= prune_distance2_; }, runs);
+      const std::array<Run, 5>& use = reach_ == 1 ? all_runs : runs;
+      for (int r = 0; r < n_runs; ++r) scan(cell_start_[base + use[r].first], cell_start_[base + use[r].last + 1]);
     }
     int k = 1;
     for (; k < D; ++k) {
