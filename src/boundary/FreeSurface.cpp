@@ -2,11 +2,14 @@
 
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
 #include <cstdint>
 #include <stdexcept>
 
-#include "neighbors/NeighborSearch.hpp"
+#include "geometry/Threads.hpp"
+#include "neighbors/CellList.hpp"
+#include "neighbors/NeighborList.hpp"
 #include "wls/Fit.hpp"
 
 namespace lpm {
@@ -56,54 +59,166 @@ Mask all_cones() {
   return surface_directions<D>().size() == 32 ? ~Mask{0} : (Mask{1} << surface_directions<D>().size()) - 1;
 }
 
-// Bits of the cones around x that hold one of `neighbors` (indices into `points`, sorted by
-// distance) within `radius`; stops once every cone is occupied (an interior particle, after its
-// first ring of neighbours).
+// Bits of the cones around x that hold an occupant (a point of `points`, binned in `cells` with a
+// radius of at least `radius`) within `radius`; points at x itself hold none. The bits are a union
+// over the occupants, so the cell order of the visit does not change them; it stops once every
+// cone is occupied (an interior particle), and tests only the directions still empty.
 template <int D>
-Mask occupied_cones(const Vec<D>& x, std::span<const Index> neighbors, const std::vector<Vec<D>>& points,
-                    const Box<D>& box, double radius, double cos_half) {
+Mask occupied_cones(const Vec<D>& x, const CellList<D>& cells, const std::vector<Vec<D>>& points, const Box<D>& box,
+                    double radius, double cos_half) {
   const auto dirs = surface_directions<D>();
   const Mask all = all_cones<D>();
   Mask m = 0;
-  for (Index j : neighbors) {
-    if (m == all) break;
+  cells.visit(x, [&](Index j, double) {
     const Vec<D> d = box.displacement(x, points[j]);
     const double r = d.norm();
-    if (r > radius) break;
-    if (!(r > 0.0)) continue;
+    if (r > radius || !(r > 0.0)) return true;
     const Vec<D> e = d / r;
-    for (std::size_t s = 0; s < dirs.size(); ++s)
+    for (Mask empty = all & ~m; empty != 0; empty &= empty - 1) {
+      const int s = std::countr_zero(empty);
       if (dirs[s].dot(e) > cos_half) m |= Mask{1} << s;
-  }
+    }
+    return m != all;
+  });
   return m;
 }
 
-// Axis-aligned patch lattice offsets in units of the spacing, within `radius` (same units):
-// hexagonal rows along x, sqrt(3)/2 apart, odd rows shifted by 1/2 (2D); integer points (3D).
+// A point of the patch lattice (offset in units of the spacing, nonzero) with what decides
+// whether the patch of a radius holds it, and the cones its direction lies in.
 template <int D>
-void patch_offsets(double radius, std::vector<Vec<D>>& out) {
-  out.clear();
+struct PatchPoint {
+  Vec<D> offset;
+  double norm2;
+  int row, column;  // 2D: |row index|, |column index|; 3D: the largest |coordinate|, 0
+  Mask cones;
+};
+
+// Index bounds of the patch of `radius` (same units): 2D, hexagonal rows along x, sqrt(3)/2
+// apart, odd rows shifted by 1/2; 3D, integer points.
+struct PatchBounds {
+  int rows, columns;
+};
+
+template <int D>
+PatchBounds patch_bounds(double radius) {
   if constexpr (D == 2) {
-    const double dy = std::sqrt(3.0) / 2.0;
-    const int rows = static_cast<int>(std::floor(radius / dy));
-    for (int j = -rows; j <= rows; ++j) {
-      const double shift = (j % 2 != 0) ? 0.5 : 0.0;
-      const int cols = static_cast<int>(std::ceil(radius)) + 1;
-      for (int i = -cols; i <= cols; ++i) {
-        const Vec<2> o(i + shift, j * dy);
-        if (o.squaredNorm() <= radius * radius && o.squaredNorm() > 0.0) out.push_back(o);
-      }
-    }
+    return {static_cast<int>(std::floor(radius / (std::sqrt(3.0) / 2.0))), static_cast<int>(std::ceil(radius)) + 1};
   } else {
-    const int k = static_cast<int>(std::floor(radius));
-    for (int a = -k; a <= k; ++a)
-      for (int b = -k; b <= k; ++b)
-        for (int c = -k; c <= k; ++c) {
-          const Vec<3> o(a, b, c);
-          if (o.squaredNorm() <= radius * radius && o.squaredNorm() > 0.0) out.push_back(o);
-        }
+    return {static_cast<int>(std::floor(radius)), 0};
   }
 }
+
+template <int D>
+bool in_patch(const PatchPoint<D>& p, const PatchBounds& b, double radius) {
+  return p.row <= b.rows && p.column <= b.columns && p.norm2 <= radius * radius;
+}
+
+// The patch lattice points of `radius`, nonzero, within the radius, in lattice order (2D row by
+// row, 3D lexicographic). The patch of a smaller radius is the subsequence in_patch keeps.
+template <int D>
+void patch_points(double radius, double cos_half, std::vector<PatchPoint<D>>& out) {
+  const auto dirs = surface_directions<D>();
+  const PatchBounds b = patch_bounds<D>(radius);
+  out.clear();
+  auto add = [&](const Vec<D>& o, int row, int column) {
+    PatchPoint<D> p{o, o.squaredNorm(), row, column, 0};
+    if (!(p.norm2 > 0.0) || !in_patch(p, b, radius)) return;
+    const Vec<D> e = o.normalized();
+    for (std::size_t s = 0; s < dirs.size(); ++s)
+      if (dirs[s].dot(e) > cos_half) p.cones |= Mask{1} << s;
+    out.push_back(p);
+  };
+  if constexpr (D == 2) {
+    const double dy = std::sqrt(3.0) / 2.0;
+    for (int j = -b.rows; j <= b.rows; ++j) {
+      const double shift = (j % 2 != 0) ? 0.5 : 0.0;
+      for (int i = -b.columns; i <= b.columns; ++i) add(Vec<2>(i + shift, j * dy), std::abs(j), std::abs(i));
+    }
+  } else {
+    for (int x = -b.rows; x <= b.rows; ++x)
+      for (int y = -b.rows; y <= b.rows; ++y)
+        for (int z = -b.rows; z <= b.rows; ++z) add(Vec<3>(x, y, z), std::max({std::abs(x), std::abs(y), std::abs(z)}), 0);
+  }
+}
+
+// Points added one at a time (the accepted ghosts of the greedy thinning), binned into cells no
+// smaller than a radius over the bounding box of the points that may be added; each cell is a
+// linked list. Open axes only (the free surface has no periodic axis).
+template <int D>
+class GrowingCells {
+ public:
+  void reset(std::span<const Vec<D>> extent, double radius) {
+    radius2_ = radius * radius;
+    Vec<D> lo = extent[0], hi = extent[0];
+    for (const auto& x : extent) lo = lo.cwiseMin(x), hi = hi.cwiseMax(x);
+    const double scale = std::max(lo.cwiseAbs().maxCoeff(), hi.cwiseAbs().maxCoeff());
+    double width = radius + search_slack(radius, scale);
+    const double max_cells = std::max(1.0, max_cells_per_point * static_cast<double>(extent.size()));
+    auto cells = [&] {
+      double n = 1.0;
+      for (int k = 0; k < D; ++k) n *= std::floor((hi[k] - lo[k]) / width) + 1.0;
+      return n;
+    };
+    while (cells() > max_cells) width *= 1.5;
+    origin_ = lo;
+    inverse_width_ = 1.0 / width;
+    std::size_t n = 1;
+    for (int k = 0; k < D; ++k) {
+      stride_[k] = n;
+      along_[k] = static_cast<long long>(std::floor((hi[k] - lo[k]) / width)) + 1;
+      n *= static_cast<std::size_t>(along_[k]);
+    }
+    head_.assign(n, -1);
+    next_.resize(extent.size());
+    position_ = extent;
+  }
+
+  // Adds point i of the extent.
+  void add(Index i) {
+    const std::size_t c = cell_of(position_[i]);
+    next_[i] = head_[c];
+    head_[c] = i;
+  }
+
+  // Whether pred(j, distance2) holds for an added point j within the radius of q.
+  template <class Pred>
+  bool any_near(const Vec<D>& q, Pred&& pred) const {
+    std::array<long long, D> lo, hi, at;
+    for (int k = 0; k < D; ++k) {
+      const long long c = coordinate(q, k);
+      lo[k] = std::max(0LL, c - 1), hi[k] = std::min(along_[k] - 1, c + 1), at[k] = lo[k];
+    }
+    while (true) {
+      std::size_t cell = 0;
+      for (int k = 0; k < D; ++k) cell += static_cast<std::size_t>(at[k]) * stride_[k];
+      for (Index j = head_[cell]; j >= 0; j = next_[j]) {
+        const double d2 = (position_[j] - q).squaredNorm();
+        if (d2 <= radius2_ && pred(j, d2)) return true;
+      }
+      int k = 0;
+      for (; k < D && ++at[k] > hi[k]; ++k) at[k] = lo[k];
+      if (k == D) return false;
+    }
+  }
+
+ private:
+  long long coordinate(const Vec<D>& x, int k) const {
+    const double c = std::floor((x[k] - origin_[k]) * inverse_width_);
+    return static_cast<long long>(std::clamp(c, 0.0, static_cast<double>(along_[k] - 1)));
+  }
+  std::size_t cell_of(const Vec<D>& x) const {
+    std::size_t cell = 0;
+    for (int k = 0; k < D; ++k) cell += static_cast<std::size_t>(coordinate(x, k)) * stride_[k];
+    return cell;
+  }
+
+  double radius2_ = 0.0, inverse_width_ = 1.0;
+  Vec<D> origin_ = Vec<D>::Zero();
+  std::array<long long, D> along_{};
+  std::array<std::size_t, D> stride_{};
+  std::vector<Index> head_, next_;
+  std::span<const Vec<D>> position_;
+};
 
 }  // namespace
 
@@ -143,73 +258,86 @@ void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double dep
   // Occupants: the fluid, then the mirrors already in `im`.
   std::vector<Vec<D>> occupants(fluid.x.begin(), fluid.x.end());
   occupants.insert(occupants.end(), im.x.begin(), im.x.end());
-  NeighborSearch<D> search;
-  NeighborList around_fluid;
-  search.find(occupants, fluid.x, box, options.sector_radius * a_max, SearchMethod::Automatic, true, around_fluid);
+  CellList<D> around;  // for the cone tests
+  around.build(occupants, box, options.sector_radius * a_max);
 
+  const auto n_fluid = static_cast<std::int64_t>(n);
+  std::vector<Mask> occupied(n);
+#pragma omp parallel for schedule(static) if (n_fluid >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n_fluid; ++i)
+    occupied[i] = occupied_cones<D>(fluid.x[i], around, occupants, box, options.sector_radius * a[i], cos_half);
   std::vector<Mask> empty_cones;
+  std::vector<double> patch_radius;
   im.surface.clear();
   for (std::size_t i = 0; i < n; ++i) {
-    const Mask occupied =
-        occupied_cones<D>(fluid.x[i], around_fluid.of(i), occupants, box, options.sector_radius * a[i], cos_half);
-    if ((occupied & all) != all) {
-      im.surface.push_back(static_cast<Index>(i));
-      empty_cones.push_back(all & ~occupied);
-    }
+    if ((occupied[i] & all) == all) continue;
+    im.surface.push_back(static_cast<Index>(i));
+    empty_cones.push_back(all & ~occupied[i]);
+    patch_radius.push_back(depth / a[i] * (1.0 + 1e-9));
   }
   if (im.surface.empty()) return;
 
-  // Proposals from each surface particle's patch, in its empty cones.
-  const auto dirs = surface_directions<D>();
-  std::vector<Vec<D>> proposed;
-  std::vector<Index> proposer;
-  std::vector<Vec<D>> offsets;
-  for (std::size_t k = 0; k < im.surface.size(); ++k) {
-    const auto i = static_cast<std::size_t>(im.surface[k]);
-    patch_offsets<D>(depth / a[i] * (1.0 + 1e-9), offsets);
-    for (const Vec<D>& o : offsets) {
-      const Vec<D> e = o.normalized();
-      bool in_empty_cone = false;
-      for (std::size_t s = 0; s < dirs.size() && !in_empty_cone; ++s)
-        in_empty_cone = ((empty_cones[k] >> s) & 1u) != 0 && dirs[s].dot(e) > cos_half;
-      if (!in_empty_cone) continue;
-      proposed.push_back(box.wrap(fluid.x[i] + a[i] * o));
-      proposer.push_back(static_cast<Index>(i));
+  // Proposals from each surface particle's patch, in its empty cones: row k lists the points of
+  // the largest patch that surface particle k proposes.
+  std::vector<PatchPoint<D>> patch;
+  patch_points<D>(*std::max_element(patch_radius.begin(), patch_radius.end()), cos_half, patch);
+  const std::size_t n_surface = im.surface.size();
+  NeighborList rows;
+  RowBuildScratch row_scratch;
+  fill_rows(n_surface, {}, threads_for(n_surface / 4),
+            [&](std::size_t k, int, std::vector<Index>& out) {
+              const PatchBounds b = patch_bounds<D>(patch_radius[k]);
+              for (std::size_t p = 0; p < patch.size(); ++p)
+                if ((patch[p].cones & empty_cones[k]) != 0 && in_patch(patch[p], b, patch_radius[k]))
+                  out.push_back(static_cast<Index>(p));
+            },
+            rows, row_scratch);
+  const std::size_t n_proposed = rows.indices.size();
+  if (n_proposed == 0) return;
+  std::vector<Vec<D>> proposed(n_proposed);
+  std::vector<Index> proposer(n_proposed);
+  const auto n_rows = static_cast<std::int64_t>(n_surface);
+#pragma omp parallel for schedule(static) if (n_rows >= kMinParallelParticles)
+  for (std::int64_t k = 0; k < n_rows; ++k) {
+    const Index i = im.surface[k];
+    for (Index g = rows.offsets[k]; g < rows.offsets[k + 1]; ++g) {
+      proposed[g] = box.wrap(fluid.x[i] + a[i] * patch[rows.indices[g]].offset);
+      proposer[g] = i;
     }
   }
 
   // Removal: too close to an occupant; then greedy thinning among the survivors (a proposal is
   // accepted unless an accepted one, necessarily earlier, lies within min_distance of its
   // source's spacing); then the inside test, which is the costly one, on the accepted few.
-  NeighborList around_ghost;
-  search.find(occupants, proposed, box, options.min_distance * a_max, SearchMethod::Automatic, false, around_ghost);
-  std::vector<char> keep(proposed.size(), 0);
-  for (std::size_t g = 0; g < proposed.size(); ++g) {
-    const auto nb = around_ghost.of(g);
-    keep[g] = nb.empty() ||
-              box.displacement(proposed[g], occupants[nb[0]]).norm() >= options.min_distance * a[proposer[g]];
+  const double near_radius = options.min_distance * a_max;
+  CellList<D> near;
+  near.build(occupants, box, near_radius);
+  std::vector<char> keep(n_proposed);
+  const auto n_proposals = static_cast<std::int64_t>(n_proposed);
+#pragma omp parallel for schedule(static) if (n_proposals >= kMinParallelParticles)
+  for (std::int64_t g = 0; g < n_proposals; ++g) {
+    const double bound = options.min_distance * a[proposer[g]];
+    keep[g] = near.visit(proposed[g], [&](Index j, double) {
+      return box.displacement(proposed[g], occupants[j]).norm() >= bound;
+    });
   }
-  NeighborList among;
-  search.find(proposed, proposed, box, options.min_distance * a_max, SearchMethod::Automatic, true, among);
-  std::vector<Vec<D>> accepted;
-  std::vector<Index> accepted_index;
-  for (std::size_t g = 0; g < proposed.size(); ++g) {
+  GrowingCells<D> accepted_cells;
+  accepted_cells.reset(proposed, near_radius);
+  std::vector<Index> accepted;
+  for (std::size_t g = 0; g < n_proposed; ++g) {
     if (!keep[g]) continue;
     const double bound = options.min_distance * a[proposer[g]];
-    for (Index h : among.of(g)) {
-      if (box.displacement(proposed[g], proposed[h]).norm() >= bound) break;
-      if (static_cast<std::size_t>(h) < g && keep[h]) {
-        keep[g] = 0;
-        break;
-      }
-    }
-    if (keep[g]) accepted.push_back(proposed[g]), accepted_index.push_back(static_cast<Index>(g));
+    keep[g] = !accepted_cells.any_near(proposed[g], [&](Index h, double) {
+      return box.displacement(proposed[g], proposed[h]).norm() < bound;
+    });
+    if (keep[g]) accepted.push_back(static_cast<Index>(g)), accepted_cells.add(static_cast<Index>(g));
   }
-  search.find(occupants, accepted, box, options.sector_radius * a_max, SearchMethod::Automatic, false, around_ghost);
-  for (std::size_t k = 0; k < accepted.size(); ++k) {
-    const double ai = a[proposer[accepted_index[k]]];
-    const Mask occupied = occupied_cones<D>(accepted[k], around_ghost.of(k), occupants, box, options.sector_radius * ai, cos_half);
-    if ((occupied & all) == all) keep[accepted_index[k]] = 0;
+  const auto n_accepted = static_cast<std::int64_t>(accepted.size());
+#pragma omp parallel for schedule(static) if (n_accepted >= kMinParallelParticles)
+  for (std::int64_t k = 0; k < n_accepted; ++k) {
+    const Index g = accepted[k];
+    const double ai = a[proposer[g]];
+    if (occupied_cones<D>(proposed[g], around, occupants, box, options.sector_radius * ai, cos_half) == all) keep[g] = 0;
   }
 
   WlsOptions fit;
@@ -217,15 +345,18 @@ void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double dep
   fit.weight = WeightKind::uniform;
   fit.second_derivatives = false;
   WlsWorkspace<D> workspace;
+  std::vector<Neighbor> found;
   std::vector<Index> stencil;
   std::vector<Vec<D>> stencil_offsets;
   std::vector<double> weights;
-  for (std::size_t g = 0; g < proposed.size(); ++g) {
+  for (const Index g : accepted) {
     if (!keep[g]) continue;
     const Index src = proposer[g];
     stencil.assign(1, src);
     if (ghost_velocity == GhostVelocity::Linear) {
-      for (Index j : around_fluid.of(static_cast<std::size_t>(src))) {
+      around.query(fluid.x[src], src, found);
+      for (const Neighbor& f : found) {
+        const Index j = f.index;
         if (static_cast<int>(stencil.size()) >= max_stencil_size<D>()) break;
         if (static_cast<std::size_t>(j) >= n) continue;  // mirrors carry reflected velocities
         if (box.displacement(fluid.x[src], fluid.x[j]).norm() > options.sector_radius * a[src]) break;

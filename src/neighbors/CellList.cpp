@@ -166,43 +166,10 @@ int CellList<D>::runs_to_visit(const std::array<double, D>& c, int k, std::array
 template <int D>
 void CellList<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& found) const {
   found.clear();
-  if (sorted_index_.empty()) return;
-
-  // Along axis 0 neighbouring cells are contiguous in the sorted arrays, so each run of cells
-  // there is one scan; along the other axes the cells to visit are listed as offsets.
-  const auto c = cell_coordinate(q);
-  std::array<CellRun, 2> runs0;
-  const int n_runs0 = runs_to_visit(c, 0, runs0);
-  if (n_runs0 == 0) return;
-  std::array<std::array<std::size_t, 3>, D> offset;
-  std::array<int, D> n_offset{};
-  for (int k = 1; k < D; ++k) {
-    std::array<CellRun, 2> runs;
-    const int n_runs = runs_to_visit(c, k, runs);
-    if (n_runs == 0) return;
-    for (int r = 0; r < n_runs; ++r) {
-      for (long long m = runs[r].first; m <= runs[r].last; ++m) offset[k][n_offset[k]++] = m * stride_[k];
-    }
-  }
-
-  std::array<int, D> m{};
-  while (true) {
-    std::size_t base = 0;
-    for (int k = 1; k < D; ++k) base += offset[k][m[k]];
-    for (int r = 0; r < n_runs0; ++r) {
-      const Index end = cell_start_[base + runs0[r].last + 1];
-      for (Index s = cell_start_[base + runs0[r].first]; s < end; ++s) {
-        const double d2 = squared_distance(box_, q, sorted_position_[s]);
-        if (d2 <= radius2_ && sorted_index_[s] != exclude) found.push_back({sorted_index_[s], d2});
-      }
-    }
-    int k = 1;
-    for (; k < D; ++k) {
-      if (++m[k] < n_offset[k]) break;
-      m[k] = 0;
-    }
-    if (k >= D) break;
-  }
+  visit(q, [&](Index j, double d2) {
+    if (j != exclude) found.push_back({j, d2});
+    return true;
+  });
   std::sort(found.begin(), found.end());
 }
 

@@ -44,6 +44,12 @@ class CellList {
   // (pass -1 to keep all).
   void query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& found) const;
 
+  // Calls visit(j, distance2) for each source j within radius of q (the same test as query), in
+  // cell order, until visit returns false. Returns false when visit stopped it. For tests that
+  // need no sorted list (does any source within radius satisfy ...?); allocates nothing.
+  template <class Visit>
+  bool visit(const Vec<D>& q, Visit&& visit) const;
+
   const CellGrid<D>& grid() const { return grid_; }
   // Source indices in cell order: consecutive entries are close in space, so visiting points
   // in this order keeps the search's memory accesses local.
@@ -67,5 +73,47 @@ class CellList {
   std::vector<Index> sorted_index_;
   std::vector<std::size_t> cell_of_;  // scratch for build()
 };
+
+template <int D>
+template <class Visit>
+bool CellList<D>::visit(const Vec<D>& q, Visit&& visit) const {
+  if (sorted_index_.empty()) return true;
+
+  // Along axis 0 neighbouring cells are contiguous in the sorted arrays, so each run of cells
+  // there is one scan; along the other axes the cells to visit are listed as offsets.
+  const auto c = cell_coordinate(q);
+  std::array<CellRun, 2> runs0;
+  const int n_runs0 = runs_to_visit(c, 0, runs0);
+  if (n_runs0 == 0) return true;
+  std::array<std::array<std::size_t, 3>, D> offset;
+  std::array<int, D> n_offset{};
+  for (int k = 1; k < D; ++k) {
+    std::array<CellRun, 2> runs;
+    const int n_runs = runs_to_visit(c, k, runs);
+    if (n_runs == 0) return true;
+    for (int r = 0; r < n_runs; ++r) {
+      for (long long m = runs[r].first; m <= runs[r].last; ++m) offset[k][n_offset[k]++] = m * stride_[k];
+    }
+  }
+
+  std::array<int, D> m{};
+  while (true) {
+    std::size_t base = 0;
+    for (int k = 1; k < D; ++k) base += offset[k][m[k]];
+    for (int r = 0; r < n_runs0; ++r) {
+      const Index end = cell_start_[base + runs0[r].last + 1];
+      for (Index s = cell_start_[base + runs0[r].first]; s < end; ++s) {
+        const double d2 = squared_distance(box_, q, sorted_position_[s]);
+        if (d2 <= radius2_ && !visit(sorted_index_[s], d2)) return false;
+      }
+    }
+    int k = 1;
+    for (; k < D; ++k) {
+      if (++m[k] < n_offset[k]) break;
+      m[k] = 0;
+    }
+    if (k >= D) return true;
+  }
+}
 
 }  // namespace lpm
