@@ -59,18 +59,25 @@ Mask all_cones() {
   return surface_directions<D>().size() == 32 ? ~Mask{0} : (Mask{1} << surface_directions<D>().size()) - 1;
 }
 
-// Bits of the cones around x that hold an occupant (a point of `points`, binned in `cells` with a
-// radius of at least `radius`) within `radius`; points at x itself hold none. The bits are a union
-// over the occupants, so the cell order of the visit does not change them; it stops once every
-// cone is occupied (an interior particle), and tests only the directions still empty.
+// y - x, which is box.displacement(x, y) on a box without periodic axes (the free surface has none).
 template <int D>
-Mask occupied_cones(const Vec<D>& x, const CellList<D>& cells, const std::vector<Vec<D>>& points, const Box<D>& box,
-                    double radius, double cos_half) {
+Vec<D> difference(const Vec<D>& x, const Vec<D>& y) {
+  return y - x;
+}
+
+// Bits of the cones around x that hold an occupant (a point of `points`, binned in `cells` with a
+// radius of at least `radius`) within `radius`, added to `m`; points at x itself hold none. The
+// bits are a union over the occupants, so the cell order of the visit does not change them; it
+// stops once every cone is occupied (an interior particle), and tests only the directions still
+// empty.
+template <int D>
+Mask occupied_cones(const Vec<D>& x, const CellList<D>& cells, const std::vector<Vec<D>>& points, double radius,
+                    double cos_half, Mask m = 0) {
   const auto dirs = surface_directions<D>();
   const Mask all = all_cones<D>();
-  Mask m = 0;
+  if (m == all) return m;
   cells.visit(x, [&](Index j, double) {
-    const Vec<D> d = box.displacement(x, points[j]);
+    const Vec<D> d = difference(x, points[j]);
     const double r = d.norm();
     if (r > radius || !(r > 0.0)) return true;
     const Vec<D> e = d / r;
@@ -82,6 +89,28 @@ Mask occupied_cones(const Vec<D>& x, const CellList<D>& cells, const std::vector
   });
   return m;
 }
+
+// The occupants binned twice: within the cone radius, and within the first rings of neighbours
+// (a fraction of it), which already fill every cone of an interior particle at a fraction of the
+// cost. The cones the rings fill are a subset of those of the full radius, so the full search is
+// needed only when the rings leave a cone empty.
+constexpr double ring_fraction = 0.75;
+
+template <int D>
+struct OccupantCells {
+  CellList<D> rings, all;
+
+  void build(std::span<const Vec<D>> occupants, const Box<D>& box, double radius) {
+    rings.build(occupants, box, ring_fraction * radius);
+    all.build(occupants, box, radius);
+  }
+
+  Mask cones_around(const Vec<D>& x, const std::vector<Vec<D>>& points, double radius,
+                    double cos_half) const {
+    const Mask near = occupied_cones<D>(x, rings, points, radius, cos_half);
+    return occupied_cones<D>(x, all, points, radius, cos_half, near);
+  }
+};
 
 // A point of the patch lattice (offset in units of the spacing, nonzero) with what decides
 // whether the patch of a radius holds it, and the cones its direction lies in.
@@ -192,7 +221,8 @@ class GrowingCells {
       std::size_t cell = 0;
       for (int k = 0; k < D; ++k) cell += static_cast<std::size_t>(at[k]) * stride_[k];
       for (Index j = head_[cell]; j >= 0; j = next_[j]) {
-        const double d2 = (position_[j] - q).squaredNorm();
+        const Vec<D> d = position_[j] - q;
+        const double d2 = d.squaredNorm();
         if (d2 <= radius2_ && pred(j, d2)) return true;
       }
       int k = 0;
@@ -258,14 +288,14 @@ void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double dep
   // Occupants: the fluid, then the mirrors already in `im`.
   std::vector<Vec<D>> occupants(fluid.x.begin(), fluid.x.end());
   occupants.insert(occupants.end(), im.x.begin(), im.x.end());
-  CellList<D> around;  // for the cone tests
+  OccupantCells<D> around;  // for the cone tests
   around.build(occupants, box, options.sector_radius * a_max);
 
   const auto n_fluid = static_cast<std::int64_t>(n);
   std::vector<Mask> occupied(n);
 #pragma omp parallel for schedule(static) if (n_fluid >= kMinParallelParticles)
   for (std::int64_t i = 0; i < n_fluid; ++i)
-    occupied[i] = occupied_cones<D>(fluid.x[i], around, occupants, box, options.sector_radius * a[i], cos_half);
+    occupied[i] = around.cones_around(fluid.x[i], occupants, options.sector_radius * a[i], cos_half);
   std::vector<Mask> empty_cones;
   std::vector<double> patch_radius;
   im.surface.clear();
@@ -318,7 +348,7 @@ void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double dep
   for (std::int64_t g = 0; g < n_proposals; ++g) {
     const double bound = options.min_distance * a[proposer[g]];
     keep[g] = near.visit(proposed[g], [&](Index j, double) {
-      return box.displacement(proposed[g], occupants[j]).norm() >= bound;
+      return difference(proposed[g], occupants[j]).norm() >= bound;
     });
   }
   GrowingCells<D> accepted_cells;
@@ -328,7 +358,7 @@ void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double dep
     if (!keep[g]) continue;
     const double bound = options.min_distance * a[proposer[g]];
     keep[g] = !accepted_cells.any_near(proposed[g], [&](Index h, double) {
-      return box.displacement(proposed[g], proposed[h]).norm() < bound;
+      return difference(proposed[g], proposed[h]).norm() < bound;
     });
     if (keep[g]) accepted.push_back(static_cast<Index>(g)), accepted_cells.add(static_cast<Index>(g));
   }
@@ -337,7 +367,7 @@ void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double dep
   for (std::int64_t k = 0; k < n_accepted; ++k) {
     const Index g = accepted[k];
     const double ai = a[proposer[g]];
-    if (occupied_cones<D>(proposed[g], around, occupants, box, options.sector_radius * ai, cos_half) == all) keep[g] = 0;
+    if (occupied_cones<D>(proposed[g], around.all, occupants, options.sector_radius * ai, cos_half) == all) keep[g] = 0;
   }
 
   WlsOptions fit;
@@ -354,7 +384,7 @@ void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double dep
     const Index src = proposer[g];
     stencil.assign(1, src);
     if (ghost_velocity == GhostVelocity::Linear) {
-      around.query(fluid.x[src], src, found);
+      around.all.query(fluid.x[src], src, found);
       for (const Neighbor& f : found) {
         const Index j = f.index;
         if (static_cast<int>(stencil.size()) >= max_stencil_size<D>()) break;

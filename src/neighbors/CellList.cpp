@@ -81,6 +81,7 @@ template <int D>
 void CellList<D>::build(std::span<const Vec<D>> sources, const Box<D>& box, double radius) {
   check_search_radius(box, radius);
   box_ = box;
+  any_periodic_ = std::find(box.periodic.begin(), box.periodic.end(), true) != box.periodic.end();
   radius2_ = radius * radius;
 
   const auto e = search_extent(sources, box);

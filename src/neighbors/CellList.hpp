@@ -64,6 +64,7 @@ class CellList {
   int runs_to_visit(const std::array<double, D>& c, int k, std::array<CellRun, 2>& runs) const;
 
   Box<D> box_;
+  bool any_periodic_ = false;
   double radius2_ = 0.0;
   CellGrid<D> grid_;
   Vec<D> inverse_cell_size_ = Vec<D>::Ones();
@@ -96,24 +97,32 @@ bool CellList<D>::visit(const Vec<D>& q, Visit&& visit) const {
     }
   }
 
-  std::array<int, D> m{};
-  while (true) {
-    std::size_t base = 0;
-    for (int k = 1; k < D; ++k) base += offset[k][m[k]];
-    for (int r = 0; r < n_runs0; ++r) {
-      const Index end = cell_start_[base + runs0[r].last + 1];
-      for (Index s = cell_start_[base + runs0[r].first]; s < end; ++s) {
-        const double d2 = squared_distance(box_, q, sorted_position_[s]);
-        if (d2 <= radius2_ && !visit(sorted_index_[s], d2)) return false;
+  const auto scan = [&](auto&& distance2) {
+    std::array<int, D> m{};
+    while (true) {
+      std::size_t base = 0;
+      for (int k = 1; k < D; ++k) base += offset[k][m[k]];
+      for (int r = 0; r < n_runs0; ++r) {
+        const Index end = cell_start_[base + runs0[r].last + 1];
+        for (Index s = cell_start_[base + runs0[r].first]; s < end; ++s) {
+          const double d2 = distance2(sorted_position_[s]);
+          if (d2 <= radius2_ && !visit(sorted_index_[s], d2)) return false;
+        }
       }
+      int k = 1;
+      for (; k < D; ++k) {
+        if (++m[k] < n_offset[k]) break;
+        m[k] = 0;
+      }
+      if (k >= D) return true;
     }
-    int k = 1;
-    for (; k < D; ++k) {
-      if (++m[k] < n_offset[k]) break;
-      m[k] = 0;
-    }
-    if (k >= D) return true;
-  }
+  };
+  if (any_periodic_) return scan([&](const Vec<D>& x) { return squared_distance(box_, q, x); });
+  // The same value as squared_distance without periodic axes, without testing each axis.
+  return scan([&](const Vec<D>& x) {
+    const Vec<D> d = x - q;
+    return d.squaredNorm();
+  });
 }
 
 }  // namespace lpm
