@@ -272,7 +272,7 @@ double patch_spacing(double particle_volume) {
 
 template <int D>
 void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double depth, GhostVelocity ghost_velocity,
-                        BoundaryImages<D>& im, const SurfaceGhostOptions& options) {
+                        BoundaryImages<D>& im, const SurfaceGhostOptions& options, FreeSideImages free_sides) {
   const std::size_t n = fluid.size();
   std::vector<double> a(n);
   double a_max = 0.0;
@@ -305,7 +305,7 @@ void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double dep
     empty_cones.push_back(all & ~occupied[i]);
     patch_radius.push_back(depth / a[i] * (1.0 + 1e-9));
   }
-  if (im.surface.empty()) return;
+  if (im.surface.empty() || free_sides == FreeSideImages::SurfaceOnly) return;
 
   // Proposals from each surface particle's patch, in its empty cones: row k lists the points of
   // the largest patch that surface particle k proposes.
@@ -414,8 +414,8 @@ template std::span<const Vec<3>> surface_directions<3>();
 template double patch_spacing<2>(double);
 template double patch_spacing<3>(double);
 template void add_surface_ghosts<2>(const Particles<2>&, const Box<2>&, double, GhostVelocity, BoundaryImages<2>&,
-                                    const SurfaceGhostOptions&);
+                                    const SurfaceGhostOptions&, FreeSideImages);
 template void add_surface_ghosts<3>(const Particles<3>&, const Box<3>&, double, GhostVelocity, BoundaryImages<3>&,
-                                    const SurfaceGhostOptions&);
+                                    const SurfaceGhostOptions&, FreeSideImages);
 
 }  // namespace lpm

@@ -48,9 +48,11 @@ template <int D>
 double patch_spacing(double particle_volume);
 
 // Appends ghosts to `images` (which already holds the wall mirrors; they count as occupants) and
-// sets images.surface. D = 2 or 3. Throws std::invalid_argument if some m V <= 0.
+// sets images.surface; with FreeSideImages::SurfaceOnly only the latter. D = 2 or 3, the box
+// without periodic axes. Throws std::invalid_argument if some m V <= 0.
 template <int D>
 void add_surface_ghosts(const Particles<D>& fluid, const Box<D>& box, double depth, GhostVelocity ghost_velocity,
-                        BoundaryImages<D>& images, const SurfaceGhostOptions& options = {});
+                        BoundaryImages<D>& images, const SurfaceGhostOptions& options = {},
+                        FreeSideImages free_sides = FreeSideImages::Ghosts);
 
 }  // namespace lpm

@@ -90,6 +90,13 @@ Outermost outermost_particles(const std::vector<Vec<1>>& x, int side) {
   return o;
 }
 
+// Adds fluid particle i to images.surface, which stays ascending and without repeats.
+void add_surface_particle(BoundaryImages<1>& im, std::size_t i) {
+  im.surface.push_back(static_cast<Index>(i));
+  std::sort(im.surface.begin(), im.surface.end());
+  im.surface.erase(std::unique(im.surface.begin(), im.surface.end()), im.surface.end());
+}
+
 void add_ghosts(const Particles<1>& fluid, int side, double depth, GhostVelocity ghost_velocity, ImageKind kind,
                 WlsWorkspace<1>& workspace, BoundaryImages<1>& im) {
   const Outermost out = outermost_particles(fluid.x, side);
@@ -122,11 +129,7 @@ void add_ghosts(const Particles<1>& fluid, int side, double depth, GhostVelocity
     }
     push_image(im, xg, s0, kind, 0);
   }
-  if (kind == ImageKind::Ghost) {
-    im.surface.push_back(static_cast<Index>(s0));
-    std::sort(im.surface.begin(), im.surface.end());
-    im.surface.erase(std::unique(im.surface.begin(), im.surface.end()), im.surface.end());
-  }
+  if (kind == ImageKind::Ghost) add_surface_particle(im, s0);
 }
 
 template <int D>
@@ -143,7 +146,7 @@ void check_size(const BoundaryImages<D>& images, std::span<const double> fluid, 
 template <int D>
 void build_images(const Particles<D>& fluid, const Box<D>& box,
                   const std::type_identity_t<BoundaryKinds<D>>& kinds, double depth, BoundaryImages<D>& images,
-                  GhostVelocity ghost_velocity) {
+                  GhostVelocity ghost_velocity, FreeSideImages free_sides) {
   images.clear();
   bool any_wall = false, any_free = false, any_outflow = false, any_periodic = false;
   for (int k = 0; k < D; ++k)
@@ -169,15 +172,19 @@ void build_images(const Particles<D>& fluid, const Box<D>& box,
   if (fluid.size() == 0) return;
   if (any_wall) add_mirrors<D>(fluid, box, kinds, depth, images);
   if constexpr (D > 1) {
-    if (any_free) add_surface_ghosts<D>(fluid, box, depth, ghost_velocity, images);
+    if (any_free) add_surface_ghosts<D>(fluid, box, depth, ghost_velocity, images, {}, free_sides);
   } else {
     any_free |= any_outflow;
     if (any_free) {
       WlsWorkspace<1> workspace;
-      for (int s = 0; s < 2; ++s)
-        if (kinds[0][s] == BoundaryKind::FreeSurface || kinds[0][s] == BoundaryKind::Outflow)
-          add_ghosts(fluid, s == 0 ? -1 : +1, depth, ghost_velocity,
+      for (int s = 0; s < 2; ++s) {
+        const int side = s == 0 ? -1 : +1;
+        if (kinds[0][s] == BoundaryKind::FreeSurface && free_sides == FreeSideImages::SurfaceOnly)
+          add_surface_particle(images, outermost_particles(fluid.x, side).index[0]);
+        else if (kinds[0][s] == BoundaryKind::FreeSurface || kinds[0][s] == BoundaryKind::Outflow)
+          add_ghosts(fluid, side, depth, ghost_velocity,
                      kinds[0][s] == BoundaryKind::Outflow ? ImageKind::Outflow : ImageKind::Ghost, workspace, images);
+      }
     }
   }
 }
@@ -239,7 +246,7 @@ void extend_velocity(const BoundaryImages<D>& images, std::span<const double> fl
 #define LPM_BOUNDARY_INSTANTIATE(D)                                                                                 \
   template struct BoundaryImages<D>;                                                                                \
   template void build_images<D>(const Particles<D>&, const Box<D>&, const std::type_identity_t<BoundaryKinds<D>>&,   \
-                                double, BoundaryImages<D>&, GhostVelocity);                                         \
+                                double, BoundaryImages<D>&, GhostVelocity, FreeSideImages);                         \
   template BoundaryImages<D> build_images<D>(const Particles<D>&, const Box<D>&,                                    \
                                              const std::type_identity_t<BoundaryKinds<D>>&, double, GhostVelocity); \
   template void source_positions<D>(std::span<const Vec<D>>, const BoundaryImages<D>&, std::vector<Vec<D>>&);       \

@@ -58,6 +58,11 @@ enum class GhostVelocity : std::uint8_t { Source, Linear };
 template <int D>
 using BoundaryKinds = std::array<std::array<BoundaryKind, 2>, D>;
 
+// What build_images places at free sides: ghosts and the surface particles, or the surface
+// particles alone (images.surface) for a scheme that closes free sides itself, which then saves
+// the ghost placement.
+enum class FreeSideImages : std::uint8_t { Ghosts, SurfaceOnly };
+
 // Mirrors come first (grouped by source particle, in fluid order), then ghosts (low side first).
 template <int D>
 struct BoundaryImages {
@@ -93,7 +98,8 @@ Vec<D> reflected(const BoundaryImages<D>& images, std::size_t k, Vec<D> v) {
 template <int D>
 void build_images(const Particles<D>& fluid, const Box<D>& box,
                   const std::type_identity_t<BoundaryKinds<D>>& kinds, double depth, BoundaryImages<D>& images,
-                  GhostVelocity ghost_velocity = GhostVelocity::Source);
+                  GhostVelocity ghost_velocity = GhostVelocity::Source,
+                  FreeSideImages free_sides = FreeSideImages::Ghosts);
 
 template <int D>
 BoundaryImages<D> build_images(const Particles<D>& fluid, const Box<D>& box,

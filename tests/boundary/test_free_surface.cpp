@@ -163,6 +163,26 @@ TEST_CASE("free surface on other lattices: surface particles, the bound and no g
   }
 }
 
+TEST_CASE("free sides, surface only: the same surface particles and mirrors, no ghosts", "[boundary][free]") {
+  const double h = 0.1;
+  auto p = lattice_ball<2>(LatticeKind::Hexagonal, h, 1.0);
+  for (auto& x : p.x) x[0] += 0.5;  // the disk crosses the wall at x = 1
+  BoundaryKinds<2> kinds = free_sides<2>();
+  kinds[0][1] = BoundaryKind::Wall;
+  Box<2> box = open_box<2>(4);
+  box.hi[0] = 1.0;
+  BoundaryImages<2> all, surface_only;
+  build_images<2>(p, box, kinds, 2.6 * h, all);
+  build_images<2>(p, box, kinds, 2.6 * h, surface_only, GhostVelocity::Source, FreeSideImages::SurfaceOnly);
+  const auto mirrors = static_cast<std::size_t>(std::count(all.kind.begin(), all.kind.end(), ImageKind::Mirror));
+  CHECK(mirrors > 0);
+  CHECK(all.size() > mirrors);
+  CHECK(surface_only.size() == mirrors);
+  CHECK(std::equal(surface_only.x.begin(), surface_only.x.end(), all.x.begin()));
+  CHECK(surface_only.surface == all.surface);
+  CHECK(!all.surface.empty());
+}
+
 TEST_CASE("free-surface ghost states: vacuum pressure, source V, velocity from the fluid", "[boundary][free]") {
   const double h = 0.1, R = 1.0;
   Particles<2> p = lattice_ball<2>(LatticeKind::Hexagonal, h, R);
