@@ -81,6 +81,7 @@ template <int D>
 void CellList<D>::build(std::span<const Vec<D>> sources, const Box<D>& box, double radius) {
   check_search_radius(box, radius);
   box_ = box;
+  any_periodic_ = std::find(box.periodic.begin(), box.periodic.end(), true) != box.periodic.end();
   radius2_ = radius * radius;
 
   const auto e = search_extent(sources, box);
@@ -174,65 +175,10 @@ int CellList<D>::cells_to_visit(const std::array<double, D>& c, const Vec<D>& q,
 template <int D>
 void CellList<D>::query(const Vec<D>& q, Index exclude, std::vector<Neighbor>& found) const {
   found.clear();
-  if (sorted_index_.empty()) return;
-
-  // Cells within reach along each axis; a combination whose slab gaps already exceed the
-  // radius (plus the search slack) cannot hold a neighbour and is skipped. Along axis 0
-  // neighbouring cells are contiguous in the sorted arrays, so each run of them is one scan.
-  const auto c = cell_coordinate(q);
-  std::array<AxisCells, D> axes;
-  std::array<int, D> count;
-  for (int k = 0; k < D; ++k) {
-    count[k] = cells_to_visit(c, q, k, axes[k]);
-    if (count[k] == 0) return;
-  }
-  auto scan = [&](Index begin, Index end) {
-    for (Index s = begin; s < end; ++s) {
-      const double d2 = squared_distance(box_, q, sorted_position_[s]);
-      if (d2 <= radius2_ && sorted_index_[s] != exclude) found.push_back({sorted_index_[s], d2});
-    }
-  };
-  // Runs of consecutive axis-0 cells among the visited ones (`keep` selects them).
-  struct Run {
-    long long first, last;
-  };
-  auto runs_of = [&](auto&& keep, std::array<Run, 5>& runs) {
-    int n = 0;
-    for (int r = 0; r < count[0]; ++r) {
-      if (!keep(r)) continue;
-      const long long cell = axes[0].cell[r];
-      if (n > 0 && cell == runs[n - 1].last + 1) {
-        runs[n - 1].last = cell;
-      } else {
-        runs[n++] = {cell, cell};
-      }
-    }
-    return n;
-  };
-  std::array<Run, 5> all_runs, runs;
-  const int n_all_runs = runs_of([](int) { return true; }, all_runs);
-  std::array<int, D> m{};
-  while (true) {
-    std::size_t base = 0;
-    double gap2 = 0.0;
-    for (int k = 1; k < D; ++k) {
-      base += static_cast<std::size_t>(axes[k].cell[m[k]]) * stride_[k];
-      gap2 += axes[k].gap2[m[k]];
-    }
-    if (gap2 <= prune_distance2_) {
-      // Cells a radius wide (reach 1) are never beyond it: every visited cell is scanned.
-      const int n_runs = reach_ == 1 ? n_all_runs
-                                     : runs_of([&](int r) { return gap2 + axes[0].gap2[r] <= prune_distance2_; }, runs);
-      const std::array<Run, 5>& use = reach_ == 1 ? all_runs : runs;
-      for (int r = 0; r < n_runs; ++r) scan(cell_start_[base + use[r].first], cell_start_[base + use[r].last + 1]);
-    }
-    int k = 1;
-    for (; k < D; ++k) {
-      if (++m[k] < count[k]) break;
-      m[k] = 0;
-    }
-    if (k >= D) break;
-  }
+  visit(q, [&](Index j, double d2) {
+    if (j != exclude) found.push_back({j, d2});
+    return true;
+  });
   std::sort(found.begin(), found.end());
 }
 

@@ -71,13 +71,13 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   if (has_images_) {
     const ScopedSeconds timed(seconds_.images);
     if (options_.conservative) {
-      // The pairwise flux form takes the wall mirrors and the surface particles, not the ghosts;
-      // it closes outflow and free sides itself (scheme/PairwiseFlux.hpp).
+      // The pairwise flux form takes the wall mirrors and the surface particles, not the ghosts
+      // (none are placed); it closes outflow and free sides itself (scheme/PairwiseFlux.hpp).
       BoundaryKinds<D> kinds = boundary_;
       for (auto& sides : kinds)
         for (BoundaryKind& k : sides)
           if (k == BoundaryKind::Outflow) k = BoundaryKind::Periodic;
-      build_images<D>(p, box_, kinds, radius, images_);
+      build_images<D>(p, box_, kinds, radius, images_, GhostVelocity::Source, FreeSideImages::SurfaceOnly);
       const auto mirrors = static_cast<std::size_t>(
           std::find_if(images_.kind.begin(), images_.kind.end(), [](ImageKind k) { return k != ImageKind::Mirror; }) -
           images_.kind.begin());
