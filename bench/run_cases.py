@@ -4,7 +4,7 @@
 Each case is a shipped problem file with a few `--set` overrides (spacing, a short end time so a
 case takes a fixed number of steps, no snapshots); the figures come from the run's summary.json:
 particle updates per second (particles x steps / loop time), loop components and peak memory
-(getrusage of the child, ru_maxrss). Usage:
+(getrusage of the child, ru_maxrss; also net of the footprint of `lpm info`, the libraries alone). Usage:
 
     /usr/bin/python3 bench/run_cases.py [--lpm build/src/app/lpm] [--threads 1] [--cases a,b]
                                         [--output bench/results.json]
@@ -24,28 +24,29 @@ import time
 # name -> (problem file, --set overrides, what it measures)
 CASES = {
     "disk_2d_particle": ("problems/liquid_disk_2d.toml",
-                         ["particles.spacing=0.0056", "scheme.form=\"particle\"", "time.end_time=2.7e-4"],
+                         ["particles.spacing=0.0056", "scheme.form=\"particle\"", "time.end_time=2.7e-4", "output.interval=1e9"],
                          "2D disk, particle form, limited BW, 1.2e5 particles, ~20 steps"),
     "disk_2d_flux": ("problems/liquid_disk_2d.toml",
-                     ["particles.spacing=0.0056", "time.end_time=2.7e-4"],
+                     ["particles.spacing=0.0056", "time.end_time=2.7e-4", "output.interval=1e9"],
                      "2D disk, pairwise flux form, 1.2e5 particles, ~20 steps"),
     "ball_3d_particle": ("problems/vacuum_ball_3d.toml",
-                         ["particles.spacing=0.035", "time.end_time=0.002"],
+                         ["particles.spacing=0.035", "time.end_time=0.045", "output.times=[]"],
                          "3D vacuum ball, particle form, 9.8e4 particles"),
     "ball_3d_flux": ("problems/vacuum_ball_3d.toml",
-                     ["particles.spacing=0.035", "scheme.form=\"conservative\"", "time.end_time=0.002"],
+                     ["particles.spacing=0.035", "scheme.form=\"conservative\"", "time.end_time=0.045",
+                      "output.times=[]"],
                      "3D vacuum ball, pairwise flux form, 9.8e4 particles"),
-    "sod_2d_full": ("problems/sod_2d.toml", ["particles.spacing=0.0025"],
+    "sod_2d_full": ("problems/sod_2d.toml", ["particles.spacing=0.0025", "output.times=[]"],
                     "2D Sod, 16,000 unknowns, whole run to t = 0.2"),
     "disk_2d_flux_small": ("problems/liquid_disk_2d.toml",
-                           ["particles.spacing=0.0177", "time.end_time=8.6e-4"],
+                           ["particles.spacing=0.0177", "time.end_time=8.6e-4", "output.interval=1e9"],
                            "2D disk, flux form, 1.2e4 particles (size scaling, small end)"),
     "disk_2d_flux_large": ("problems/liquid_disk_2d.toml",
-                           ["particles.spacing=0.00177", "time.end_time=2.6e-5"],
+                           ["particles.spacing=0.00177", "time.end_time=2.6e-5", "output.interval=1e9"],
                            "2D disk, flux form, 1.2e6 particles (size scaling, large end)"),
 }
-QUIET = ["output.initial_snapshot=false", "output.interval=1e9", "output.progress_seconds=0",
-         "output.surface_every=1000000"]
+# No snapshots (the disk files give an interval, the others a list of times; each case clears its own).
+QUIET = ["output.initial_snapshot=false", "output.progress_seconds=0", "output.surface_every=1000000"]
 
 
 def run_case(lpm, name, threads):
@@ -69,6 +70,11 @@ def run_case(lpm, name, threads):
     # (this script does, one at a time), so the first run of each invocation is exact and later
     # ones are exact when they are the largest; peak_kib_per_particle is reported per case anyway.
     comps = {k: v.get("seconds") for k, v in summary.get("components", {}).items() if isinstance(v, dict)}
+    # The process's own footprint (libraries, HDF5) without particles: `lpm info` in a fresh child.
+    base = subprocess.run([sys.executable, "-c", "import resource,subprocess,sys; subprocess.run(sys.argv[1:], "
+                           "capture_output=True); print(resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss)",
+                           lpm, "info"], capture_output=True, text=True)
+    baseline_kib = int(base.stdout.strip() or 0)
     return {
         "case": name, "what": what, "command": " ".join(cmd), "threads": threads,
         "particles": summary["particles"], "steps": summary["steps"],
@@ -77,6 +83,8 @@ def run_case(lpm, name, threads):
         (before.ru_utime + before.ru_stime), "elapsed_seconds": wall,
         "peak_rss_kib": after.ru_maxrss,
         "peak_kib_per_particle": after.ru_maxrss / max(1, summary["particles"]),
+        "baseline_rss_kib": baseline_kib,
+        "net_kib_per_particle": (after.ru_maxrss - baseline_kib) / max(1, summary["particles"]),
         "components_seconds": comps, "status": summary.get("status"),
         "errors": summary.get("errors"),
     }
@@ -99,7 +107,8 @@ def main():
                 raise SystemExit(r.returncode)
             results.append(json.loads(r.stdout))
             print(f"{name} threads={t}: {results[-1]['particle_updates_per_second']:.3g}/s, "
-                  f"{results[-1]['peak_kib_per_particle']:.2f} KiB/particle", flush=True)
+                  f"{results[-1]['peak_kib_per_particle']:.2f} KiB/particle "
+                  f"({results[-1]['net_kib_per_particle']:.2f} net of lpm's own footprint)", flush=True)
     doc = {"machine": {"cpu": platform.processor() or platform.machine(), "node": platform.node(),
                        "cpus": os.cpu_count()}, "date": time.strftime("%Y-%m-%d %H:%M"), "results": results}
     with open(args.output, "w") as f:

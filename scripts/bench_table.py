@@ -1,9 +1,12 @@
 #!/usr/bin/env python3
 """Prints the speed issue's table (now against target) from bench/run_cases.py's JSON, and
-optionally a Google Benchmark JSON of bench_rhs (per-evaluation cost of the ARKODE right-hand side).
+optionally a Google Benchmark JSON of bench_mol (per-evaluation cost of the ARKODE right-hand side).
 
     /usr/bin/python3 scripts/bench_table.py bench/results.json [--baseline OLD.json]
-                                             [--rhs bench_rhs.json] [--threads2 results_2t.json]
+                                             [--rhs bench_mol.json] [--rhs-baseline OLD_bench_mol.json]
+
+Two-thread rows appear when the results hold the same case at 1 and 2 threads
+(`bench/run_cases.py --threads 1,2`).
 
 With --baseline the "before" column comes from an earlier run of the same cases (same machine),
 so the ratio is measured in one session.
@@ -18,7 +21,7 @@ TARGETS = {
     "ball_3d_particle": ("3D vacuum ball, particle form, 9.8e4 particles", 2e5),
     "ball_3d_flux": ("3D vacuum ball, pairwise flux form, 9.8e4", 1e5),
 }
-MEMORY_TARGETS = {"ball_3d_particle": 1.0, "disk_2d_particle": 0.5, "disk_2d_flux": 0.5}
+MEMORY_TARGETS = {"ball_3d_particle": 1.0, "ball_3d_flux": 1.0, "disk_2d_particle": 0.5, "disk_2d_flux": 0.5}
 
 
 def load(path):
@@ -37,7 +40,8 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("results")
     ap.add_argument("--baseline")
-    ap.add_argument("--rhs", help="Google Benchmark JSON of bench_rhs (--benchmark_out)")
+    ap.add_argument("--rhs", help="Google Benchmark JSON of bench_mol (--benchmark_out)")
+    ap.add_argument("--rhs-baseline", help="the same from the earlier build")
     args = ap.parse_args()
     now, before = load(args.results), load(args.baseline)
 
@@ -57,25 +61,40 @@ def main():
                      fmt(b["cpu_seconds"] if b else None), f"{sod['cpu_seconds']:.3g} ({sod['steps']} steps)",
                      "<= 15", "yes" if sod["cpu_seconds"] <= 15 else f"{15 / sod['cpu_seconds']:.0%}"))
     for case, target in MEMORY_TARGETS.items():
-        v = get(now, case, key="peak_kib_per_particle")
-        rows.append((f"peak memory, {case} (KiB/particle)", fmt(get(before, case, key="peak_kib_per_particle")),
+        v = get(now, case, key="net_kib_per_particle")
+        rows.append((f"peak memory net of lpm's footprint, {case} (KiB/particle)",
+                     fmt(get(before, case, key="net_kib_per_particle")),
                      fmt(v), f"<= {target}", "-" if v is None else ("yes" if v <= target else f"{target / v:.0%}")))
     for case in TARGETS:
         one, two = get(now, case, 1), get(now, case, 2)
         if one and two:
             rows.append((f"two threads / one, {case}", fmt(get(before, case, 2) and get(before, case, 2) / get(before, case, 1)),
                          f"{two / one:.2f}x", ">= 1.8x", "yes" if two / one >= 1.8 else f"{two / one / 1.8:.0%}"))
-    small, large = now.get(("disk_2d_flux_small", 1)), now.get(("disk_2d_flux_large", 1))
-    if small and large:
-        growth = small["particle_updates_per_second"] / large["particle_updates_per_second"] - 1.0
-        rows.append(("cost per particle-step, 1.2e4 -> 1.2e6 particles (flux disk)", "-", f"{growth:+.0%}",
-                     "<= +15 %", "yes" if growth <= 0.15 else "no"))
+    def growth(table):
+        small, large = table.get(("disk_2d_flux_small", 1)), table.get(("disk_2d_flux_large", 1))
+        if not (small and large):
+            return None
+        return small["particle_updates_per_second"] / large["particle_updates_per_second"] - 1.0
+    g, g_before = growth(now), growth(before)
+    if g is not None:
+        rows.append(("cost per particle-step, 1.2e4 -> 1.2e6 particles (flux disk)",
+                     "-" if g_before is None else f"{g_before:+.0%}", f"{g:+.0%}", "<= +15 %",
+                     "yes" if g <= 0.15 else "no"))
     if args.rhs:
-        with open(args.rhs) as f:
-            for b in json.load(f)["benchmarks"]:
-                if "us_per_particle" in b:
-                    rows.append((f"ARKODE rhs {b['name']} (us/particle)", "-", f"{b['us_per_particle']:.3g}",
-                                 "<= 1.5", "yes" if b["us_per_particle"] <= 1.5 else f"{1.5 / b['us_per_particle']:.0%}"))
+        # bench_mol's BM_rhs: items are particles of one evaluation, so 1e6 / items_per_second is
+        # microseconds per particle and evaluation.
+        def rhs_costs(path):
+            if not path:
+                return {}
+            with open(path) as f:
+                return {b["name"]: 1e6 / b["items_per_second"] for b in json.load(f)["benchmarks"]
+                        if b["name"].startswith("BM_rhs") and b.get("items_per_second")}
+        now_rhs, before_rhs = rhs_costs(args.rhs), rhs_costs(args.rhs_baseline)
+        for name, us in now_rhs.items():
+            target = 1.5 if name.startswith("BM_rhs<2>") and "order:2/limited:1" in name else None
+            rows.append((f"ARKODE rhs {name} (us/particle)", fmt(before_rhs.get(name)), f"{us:.3g}",
+                         "-" if target is None else f"<= {target}",
+                         "-" if target is None else ("yes" if us <= target else f"{target / us:.0%}")))
     widths = [max(len(str(r[c])) for r in rows) for c in range(5)]
     for k, r in enumerate(rows):
         print("| " + " | ".join(str(v).ljust(w) for v, w in zip(r, widths)) + " |")

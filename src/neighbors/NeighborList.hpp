@@ -27,6 +27,11 @@ struct RowBuildScratch {
   std::vector<Index> start, count;          // per row: where in its thread's indices, how many
 };
 
+// Frees the storage of a list or scratch (the next build allocates afresh), for buffers that
+// would otherwise stay resident between steps.
+inline void release(NeighborList& list) { list = NeighborList{}; }
+inline void release(RowBuildScratch& s) { s = RowBuildScratch{}; }
+
 // Rebuilds `list` with rows 0..n-1, row(i, thread, out) appending row i's indices to out. With
 // `threads` > 1 each thread computes the rows of a contiguous range of `visit` (a permutation of
 // 0..n-1; empty: in index order) and then copies them into place, so the list does not depend on

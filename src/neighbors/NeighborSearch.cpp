@@ -131,6 +131,12 @@ void NeighborSearch<D>::find_pairs(std::span<const Vec<D>> sources, std::size_t 
               out.erase(std::unique(row, out.end()), out.end());
             },
             list, merge_rows_);
+  // The intermediate lists hold several copies of every pair: returned now, so that they are
+  // not resident beside the flux form's faces.
+  release(own_);
+  release(found_by_);
+  release(rows_);
+  release(merge_rows_);
 }
 
 template <int D>

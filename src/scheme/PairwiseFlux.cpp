@@ -402,6 +402,15 @@ inline void number_faces(const NeighborList& pairs, std::vector<Index>& face_of,
   }
 }
 
+// The faces of a step are not needed after it: their storage (about half the pairs times a
+// face) is returned rather than kept resident beside the next step's neighbour search.
+template <int D>
+void release_faces(PairwiseScratch<D>& s) {
+  std::vector<PairFace<D>>().swap(s.faces);
+  std::vector<PairShear<D>>().swap(s.shears);
+  std::vector<Index>().swap(s.face_of);
+}
+
 }  // namespace
 
 template <int D>
@@ -488,11 +497,15 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   stage(false);
   if (!kernel) move(false);
   p.x = s.x_new;
-  if (o.order == ConservativeOrder::First) return counters;
+  if (o.order == ConservativeOrder::First) {
+    release_faces(s);
+    return counters;
+  }
   s.mirror_x = s.mirror_new;
   stage(true);
   if (!kernel) move(true);
   p.x = s.x_new;
+  release_faces(s);
   return counters;
 }
 
