@@ -173,8 +173,8 @@ class SemiDiscretisation {
   NeighborList neighbors_;     // filtered, within r, sources = fluid then images
   std::vector<std::vector<Neighbor>> row_parts_;  // one per thread: the row being filtered
   RowBuildScratch rows_;
-  // A build's sets, swapped into place, one buffer per destination (high_, curvature_, first_)
-  // so that each keeps its own storage.
+  // A build's sets, swapped into place (high_, curvature_, first_); set k always goes to the same
+  // destination, so each keeps its own storage from build to build.
   std::vector<WlsOperators<D>> built_;
   OperatorBuildScratch<D> build_scratch_;
   BoundaryImages<D> images_;

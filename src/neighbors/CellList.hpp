@@ -2,8 +2,9 @@
 // Fixed-radius neighbour search by cell lists: sources are binned into uniform cells (counting
 // sort into contiguous arrays) of the radius in 1D and 2D and half of it in 3D (larger when that
 // would make too many cells), and a query scans the cells within reach of its own, skipping
-// those whose distance exceeds the radius. Suited to near-uniform distributions. Reusable: build() keeps its buffers,
-// and query() allocates nothing once `found` has grown to the largest neighbourhood.
+// those whose distance exceeds the radius. Suited to near-uniform distributions. Reusable:
+// build() keeps its buffers, and query() allocates nothing once `found` has grown to the
+// largest neighbourhood.
 #include <array>
 #include <cstddef>
 #include <span>

@@ -71,21 +71,15 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   if (has_images_) {
     const ScopedSeconds timed(seconds_.images);
     if (options_.conservative) {
-      // The pairwise flux form takes the wall mirrors and the surface particles, not the ghosts
-      // (none are placed); it closes outflow and free sides itself (scheme/PairwiseFlux.hpp).
+      // The pairwise flux form takes the wall mirrors and the surface particles, not ghosts or
+      // outflow images: it closes outflow and free sides itself (scheme/PairwiseFlux.hpp). With
+      // outflow sides built as periodic ones and free sides as surface particles only, the
+      // images are the mirrors alone.
       BoundaryKinds<D> kinds = boundary_;
       for (auto& sides : kinds)
         for (BoundaryKind& k : sides)
           if (k == BoundaryKind::Outflow) k = BoundaryKind::Periodic;
       build_images<D>(p, box_, kinds, radius, images_, GhostVelocity::Source, FreeSideImages::SurfaceOnly);
-      const auto mirrors = static_cast<std::size_t>(
-          std::find_if(images_.kind.begin(), images_.kind.end(), [](ImageKind k) { return k != ImageKind::Mirror; }) -
-          images_.kind.begin());
-      images_.x.resize(mirrors);
-      images_.source.resize(mirrors);
-      images_.kind.resize(mirrors);
-      images_.reflected.resize(mirrors);
-      images_.velocity_offsets.resize(mirrors + 1);
     } else {
       build_images<D>(p, box_, boundary_, radius, images_);
     }

@@ -122,12 +122,13 @@ int column_position(const FitScratch<D>& s, int k) {
   return -1;
 }
 
-// Today's reference path: column-pivoting Householder QR of the weighted monomial matrix.
+// The QR path (every fit before the normal equations; now the nearly degenerate ones):
+// column-pivoting Householder QR of the weighted monomial matrix.
 // pinv(B)^T e_k = Q [R^-T P^T e_k; 0] (B P = Q R, full rank), all columns at once so that Q is
 // applied in one pass over its reflectors.
 template <int D>
 bool fit_at_order_qr(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
-                  const WlsOptions& options, std::span<const int> solution_rows, double* rows) {
+                     const WlsOptions& options, std::span<const int> solution_rows, double* rows) {
   const auto& mono = monomials<D>();
   const int m_begin = first_degree == 0 ? 0 : mono.end_of_degree[0];
   const int m_end = mono.end_of_degree[order];
@@ -154,7 +155,6 @@ bool fit_at_order_qr(FitScratch<D>& s, std::span<const Vec<D>> offsets, int orde
   }
   return true;
 }
-
 
 // Monomials of degree 1..4 as products: monomial k = monomial parent[k] times q[axis[k]]
 // (parent 0 is the constant), which reproduces MonomialTable's order (multisets of axes in
@@ -223,7 +223,7 @@ NormalFit fit_normal_equations(std::span<const Vec<D>> offsets, const WlsOptions
     for (int k = 1; k <= monomial_count(D, P); ++k) all[k] = all[products.parent[k]] * q[products.axis[k]];
     for (int k = 0; k < M; ++k) phi[j][k] = all[first + k];
     double wj = 1.0;
-    if (!uniform) {
+    if (!uniform) {  // squared from its root, as the QR path's rows are weighted
       const double sw = std::sqrt(kernel(options.weight, param, q.norm()));
       wj = sw * sw;
     }

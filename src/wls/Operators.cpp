@@ -207,12 +207,12 @@ int row_layout(const WlsOptions& o, std::array<std::int8_t, 9>& row, std::array<
   return n;
 }
 
-std::vector<WlsOptions> per_stencil_options(const WlsOptions& options, std::span<const Stencil> stencils, int dim) {
+// `options` with each stencil in turn; the builders validate them.
+std::vector<WlsOptions> per_stencil_options(const WlsOptions& options, std::span<const Stencil> stencils) {
   std::vector<WlsOptions> per_stencil;
   for (const auto& st : stencils) {
     per_stencil.push_back(options);
     per_stencil.back().stencil = st;
-    validate(per_stencil.back(), dim);
   }
   return per_stencil;
 }
@@ -292,7 +292,8 @@ std::vector<WlsOperators<D>> build_operator_sets(std::span<const Vec<D>> positio
                                                  const Box<D>& box, const WlsOptions& options,
                                                  std::span<const Stencil> stencils, std::size_t first,
                                                  std::size_t last) {
-  const std::vector<WlsOptions> per_stencil = per_stencil_options(options, stencils, D);
+  const std::vector<WlsOptions> per_stencil = per_stencil_options(options, stencils);
+  for (const auto& o : per_stencil) validate(o, D);
   check_range(positions, neighbors, first, last);
   std::vector<WlsOperators<D>> sets;
   if (stencils.empty()) return sets;
@@ -305,7 +306,7 @@ template <int D>
 void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
                          const WlsOptions& options, std::span<const Stencil> stencils,
                          std::vector<WlsOperators<D>>& sets, OperatorBuildScratch<D>& scratch) {
-  const std::vector<WlsOptions> per_stencil = per_stencil_options(options, stencils, D);
+  const std::vector<WlsOptions> per_stencil = per_stencil_options(options, stencils);
   build_operator_sets<D>(positions, neighbors, box, std::span<const WlsOptions>(per_stencil), sets, scratch);
 }
 
