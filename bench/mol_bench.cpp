@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "BenchLattice.hpp"
-#include "mol/SemiDiscretisation.hpp"
+#include "forms/particle/SemiDiscretisation.hpp"
 
 using namespace lpm;
 using lpm::bench::lattice;

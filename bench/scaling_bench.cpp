@@ -34,7 +34,7 @@
 #endif
 
 #include "BenchLattice.hpp"
-#include "mol/SemiDiscretisation.hpp"
+#include "forms/particle/SemiDiscretisation.hpp"
 #include "particles/Morton.hpp"
 #include "time/NativeStepper.hpp"
 

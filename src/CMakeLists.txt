@@ -1,5 +1,5 @@
 # One library per concern; dependencies point one way:
-# geometry, eos -> particles -> neighbors -> wls -> scheme -> time -> app
+# geometry, eos -> particles -> neighbors -> wls -> scheme -> forms -> time -> app
 #                                scene, reference, io/config, io/output -> app
 add_subdirectory(geometry)
 add_subdirectory(eos)
@@ -12,5 +12,5 @@ add_subdirectory(reference)
 add_subdirectory(io)
 add_subdirectory(scheme)
 add_subdirectory(time)
-add_subdirectory(mol)
+add_subdirectory(forms)
 add_subdirectory(app)

@@ -5,7 +5,7 @@ target_compile_definitions(lpm_run PRIVATE LPM_VERSION="${PROJECT_VERSION}")
 if(KLU_FOUND)
   target_compile_definitions(lpm_run PRIVATE LPM_KLU_VERSION="${KLU_VERSION}")
 endif()
-target_link_libraries(lpm_run PUBLIC lpm_config lpm_setup lpm_problem_reference lpm_output lpm_time lpm_mol lpm_arkode
+target_link_libraries(lpm_run PUBLIC lpm_config lpm_setup lpm_problem_reference lpm_output lpm_time lpm_forms lpm_arkode
                       PRIVATE CLI11::CLI11 nanoflann::nanoflann SUNDIALS::arkode)
 
 add_executable(lpm main.cpp)

@@ -15,7 +15,7 @@
 #include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
-#include "mol/SemiDiscretisation.hpp"
+#include "forms/particle/SemiDiscretisation.hpp"
 #include "time/Arkode.hpp"
 #include "time/NativeStepper.hpp"
 
@@ -457,7 +457,7 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   }
   tot.loop_seconds = seconds_since(t_loop) - (out.seconds() - output_before);
   const ArkodeStats& st = integrator.stats();
-  const MolCounters& mc = sd.counters();
+  const FormCounters& mc = sd.counters();
   tot.steps = st.steps;
   tot.rhs_evaluations = st.rhs_evaluations;
   tot.rejected_steps = st.attempts - st.steps;

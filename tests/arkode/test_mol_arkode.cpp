@@ -12,7 +12,7 @@
 #include <fmt/format.h>
 
 #include "app/Run.hpp"
-#include "mol/SemiDiscretisation.hpp"
+#include "forms/particle/SemiDiscretisation.hpp"
 #include "scene/Setup.hpp"
 #include "time/Arkode.hpp"
 

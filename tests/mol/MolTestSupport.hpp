@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "mol/SemiDiscretisation.hpp"
+#include "forms/particle/SemiDiscretisation.hpp"
 
 namespace lpm::test {
 

@@ -37,7 +37,7 @@ Particles<1> pulse_particles(int n) {
 
 struct Run {
   Particles<1> particles;
-  MolCounters counters;
+  FormCounters counters;
 };
 
 Run run_pulse(int order, bool limited, int n, double t_end, double cfl = 0.4) {

@@ -89,7 +89,7 @@ TEST_CASE("skin rule: moving particles never miss a neighbour, and lists are rar
     std::int64_t mismatches = 0;
     test::integrate(sd, y, 0.05, 0.2 * h / 22.0, test::Rk::ssp3,
                     [&](const std::vector<double>&) { mismatches += !lists_equal_fresh_search(sd, box); });
-    const MolCounters& c = sd.counters();
+    const FormCounters& c = sd.counters();
     INFO("rhs " << c.rhs_calls << ", list builds " << c.list_builds << ", forced in rhs " << c.rebuilds_in_rhs);
     CHECK(mismatches == 0);
     CHECK(c.list_builds > 5);                 // relative motion of many skins: rebuilds did happen
@@ -112,7 +112,7 @@ TEST_CASE("skin rule: moving particles never miss a neighbour, and lists are rar
     std::int64_t mismatches = 0;
     test::integrate(sd, y, 0.1, 0.1 * h / 5.5, test::Rk::ssp3,
                     [&](const std::vector<double>&) { mismatches += !lists_equal_fresh_search(sd, box); });
-    const MolCounters& c = sd.counters();
+    const FormCounters& c = sd.counters();
     INFO("rhs " << c.rhs_calls << ", list builds " << c.list_builds);
     CHECK(sd.sources().size() > p.size());  // mirrors were present
     CHECK(mismatches == 0);

@@ -12,7 +12,7 @@
 #include <omp.h>
 #endif
 
-#include "mol/SemiDiscretisation.hpp"
+#include "forms/particle/SemiDiscretisation.hpp"
 #include "time/Arkode.hpp"
 #include "time/NativeStepper.hpp"
 

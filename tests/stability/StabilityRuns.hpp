@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "app/Run.hpp"
-#include "mol/SemiDiscretisation.hpp"
+#include "forms/particle/SemiDiscretisation.hpp"
 #include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"

@@ -1,4 +1,4 @@
-#include "mol/SemiDiscretisation.hpp"
+#include "forms/particle/SemiDiscretisation.hpp"
 
 #include <algorithm>
 #include <climits>
@@ -8,7 +8,7 @@
 #include <string>
 
 #include "geometry/Threads.hpp"
-#include "mol/Limiter.hpp"
+#include "forms/particle/Limiter.hpp"
 #include "scheme/Upwind.hpp"
 
 namespace lpm {
@@ -380,6 +380,14 @@ double SemiDiscretisation<D>::stable_dt(std::span<const double> y, double cfl) {
     s_max = std::max({s_max, c, work_.u[i].cwiseAbs().maxCoeff()});
   }
   return cfl * l_min / s_max;
+}
+
+template <int D>
+std::string SemiDiscretisation<D>::description() const {
+  const int q = options_.spatial_order;
+  std::string s = "particle form, upwind WLS order " + std::to_string(q) + (q >= 3 ? ", upwind-biased" : ", one-sided");
+  if (options_.limited) s += ", limited (with the limiter's order 1 and curvature fits)";
+  return s;
 }
 
 template class SemiDiscretisation<1>;

@@ -1,6 +1,6 @@
 #pragma once
-// The particle semi-discretisation as a method-of-lines right-hand side y' = f(t, y)
-// (METHOD.md section 6), for any explicit time integrator; no SUNDIALS here.
+// The particle form (METHOD.md section 6) behind the Form interface (forms/Form.hpp): the upwind
+// particle semi-discretisation as a right-hand side y' = f(t, y); registered as "particle".
 //
 // State layout of y for n fluid particles, one contiguous buffer of n (2 D + 2) doubles:
 //   y[0,        n D)       x   positions, particle-major (x_0[0..D), x_1[0..D), ...)
@@ -42,10 +42,12 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "boundary/Images.hpp"
 #include "eos/Eos.hpp"
+#include "forms/Form.hpp"
 #include "geometry/Box.hpp"
 #include "geometry/Stopwatch.hpp"
 #include "neighbors/Neighbor.hpp"
@@ -72,62 +74,47 @@ struct MolOptions {
 // 4.1 for order 3, 5.1 for order 4.
 double default_support(int dim, int spatial_order);
 
-struct MolCounters {
-  std::int64_t rhs_calls = 0;
-  std::int64_t list_builds = 0;        // all neighbour-list builds (the first one included)
-  std::int64_t rebuilds_in_rhs = 0;    // builds forced inside rhs (skin exceeded within a step)
-  std::int64_t invalid_returns = 0;    // rhs calls that returned a positive value
-  std::int64_t invalid_particles = 0;  // invalid particles summed over those calls
-};
-
-// The first invalid particle of the last state rhs or count_invalid refused, for diagnostics.
-struct InvalidParticle {
-  std::size_t index = 0;
-  std::int64_t id = 0;
-  double P = 0.0, V = 0.0, speed = 0.0;
-  std::array<double, 3> x{};
-};
-
 template <int D>
-class SemiDiscretisation {
+class SemiDiscretisation final : public Form<D> {
  public:
   // Throws std::invalid_argument for bad options (order outside 1..4, skin < 0, no particles,
   // a material index without an Eos).
   SemiDiscretisation(const Box<D>& box, const BoundaryKinds<D>& boundary, std::vector<Eos> materials,
                      const Particles<D>& initial, const MolOptions& options);
 
-  std::size_t particle_count() const { return m_.size(); }
-  std::size_t state_size() const { return particle_count() * (2 * D + 2); }
+  std::size_t particle_count() const override { return m_.size(); }
+  std::size_t state_size() const override { return particle_count() * (2 * D + 2); }
 
   // Throw std::invalid_argument when the sizes do not match.
-  void pack(const Particles<D>& p, std::span<double> y) const;
-  void unpack(std::span<const double> y, Particles<D>& p) const;  // positions wrapped; m, id, material set
+  void pack(const Particles<D>& p, std::span<double> y) const override;
+  void unpack(std::span<const double> y, Particles<D>& p) const override;  // positions wrapped; m, id, material set
 
   // Once per time step, before its first rhs: rebuilds the neighbour list if needed (see top).
   // Optional for correctness (rhs enforces the skin rule itself), it keeps rebuilds out of the
   // stages. Invalid or wrongly sized states are ignored here (rhs reports them).
-  void begin_step(std::span<const double> y);
+  void begin_step(std::span<const double> y) override;
 
   // ydot = f(t, y). Returns 0 on success, or the number of invalid particles (non-finite
   // values, V <= 0, P <= the EOS floor), in which case ydot is zeroed; -1 when an internal
   // error prevented the evaluation (an exception caught here). Never throws.
-  int rhs(double t, std::span<const double> y, std::span<double> ydot);
+  int rhs(double t, std::span<const double> y, std::span<double> ydot) override;
 
   // The number of invalid particles in y (as rhs counts them); throws for a state of the wrong
   // size. An accepted step's state is checked with it, since no rhs sees it before the next step.
-  std::size_t count_invalid(std::span<const double> y);
+  std::size_t count_invalid(std::span<const double> y) override;
   // Set once a state was refused (by rhs or count_invalid): its first invalid particle.
-  const std::optional<InvalidParticle>& last_invalid() const { return last_invalid_; }
+  const std::optional<InvalidParticle>& last_invalid() const override { return last_invalid_; }
 
   // cfl * l_min / max over particles of max(c, |u_k|), l_min the smallest neighbour distance at
   // y (images included), as NativeStepper::stable_dt. 0 for an invalid state; throws
   // std::invalid_argument for a state of the wrong size.
-  double stable_dt(std::span<const double> y, double cfl);
+  double stable_dt(std::span<const double> y, double cfl) override;
 
-  const MolCounters& counters() const { return counters_; }
+  const FormCounters& counters() const override { return counters_; }
   // Wall seconds of rhs and begin_step by component, accumulated; `update` is the rhs loop.
-  const ComponentSeconds& seconds() const { return seconds_; }
-  std::optional<SearchMethod> search_used() const { return search_used_; }  // of the last list build
+  const ComponentSeconds& seconds() const override { return seconds_; }
+  std::optional<SearchMethod> search_used() const override { return search_used_; }
+  std::string description() const override;  // of the last list build
   const MolOptions& options() const { return options_; }
 
   // Inspection, as of the last rhs or stable_dt: the radius r, the sources (fluid positions,
@@ -153,7 +140,7 @@ class SemiDiscretisation {
   bool has_images_ = false;
   std::vector<Eos> materials_;
   MolOptions options_;
-  MolCounters counters_;
+  FormCounters counters_;
   std::optional<InvalidParticle> last_invalid_;
   ComponentSeconds seconds_;
   std::optional<SearchMethod> search_used_;

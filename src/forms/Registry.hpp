@@ -1,0 +1,50 @@
+#pragma once
+// The registry of spatial discretisations (forms/Form.hpp): every form by its problem-file name
+// (scheme.form), built from one set of options. A new form is its folder and one entry in
+// Registry.cpp.
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "boundary/Images.hpp"
+#include "eos/Eos.hpp"
+#include "forms/Form.hpp"
+#include "geometry/Box.hpp"
+#include "neighbors/NeighborSearch.hpp"
+#include "particles/Particles.hpp"
+#include "scheme/Upwind.hpp"
+#include "wls/Options.hpp"
+
+namespace lpm {
+
+// Options of every form; each form reads the ones it documents and the registry refuses
+// combinations a form cannot run (form_limitation).
+struct FormOptions {
+  std::string form = "particle";  // one of form_names()
+  // particle: order of the WLS derivatives, 1..4; conservative: order of the face
+  // reconstruction, 1 (particle states), 2 (slopes), 3 (WENO-type, non-oscillatory by itself).
+  int order = 2;
+  // particle: mol/Limiter.hpp on each characteristic; conservative order 2: limited slopes in
+  // the characteristic variables (unlimited: each wave's upwind difference, Beam-Warming).
+  bool limited = false;
+  Limiter limiter = Limiter::VanLeer;  // conservative order 2, limited
+  SearchMethod search = SearchMethod::Automatic;
+  WeightKind weight = WeightKind::uniform;
+  double support = 0.0;  // neighbour radius in local spacings; <= 0: the form's default
+  double skin = 0.3;     // particle form: Verlet skin, as a fraction of the radius
+  double vacuum_pressure = 0.0;
+  bool kernel_volumes = false;     // 2D/3D conservative form (scheme/PairwiseFlux.hpp)
+  double shear_dissipation = 0.0;  // 2D/3D conservative form (scheme/PairwiseFlux.hpp)
+};
+
+const std::vector<std::string>& form_names();
+
+// Why `o` cannot run in `dim` dimensions, or empty when it can.
+std::string form_limitation(const FormOptions& o, int dim);
+
+// Throws std::invalid_argument for an unknown form or one form_limitation refuses.
+template <int D>
+std::unique_ptr<Form<D>> make_form(const FormOptions& o, const Box<D>& box, const BoundaryKinds<D>& boundary,
+                                   std::vector<Eos> materials, const Particles<D>& initial);
+
+}  // namespace lpm
