@@ -15,6 +15,7 @@
 #include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
+#include "forms/Registry.hpp"
 #include "forms/particle/SemiDiscretisation.hpp"
 #include "time/Arkode.hpp"
 #include "time/NativeStepper.hpp"
@@ -373,14 +374,21 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   return tot;
 }
 
-MolOptions mol_options(const ProblemSpec& spec) {
-  MolOptions o;
-  o.spatial_order = static_cast<int>(spec.scheme.order);
+FormOptions form_options(const ProblemSpec& spec) {
+  FormOptions o;
+  o.form = spec.scheme.form;
+  o.order = static_cast<int>(spec.scheme.order);
   o.limited = spec.scheme.limited;
+  o.limiter = limiter_from_name(spec.scheme.limiter);
   o.search = search_method_from_name(spec.scheme.neighbor_search);
   o.weight = weight_kind_from_string(spec.scheme.wls_weight);
-  o.support = std::max(spec.scheme.support, default_support(spec.dimension, o.spatial_order));
+  // The particle form needs room for its stencils (default_support); the conservative forms take
+  // scheme.support as the native stepper does.
+  o.support = o.form == "particle" ? std::max(spec.scheme.support, default_support(spec.dimension, o.order))
+                                   : spec.scheme.support;
   o.vacuum_pressure = spec.vacuum_pressure;
+  o.kernel_volumes = spec.scheme.volume_update == "kernel";
+  o.shear_dissipation = spec.scheme.shear_dissipation;
   return o;
 }
 
@@ -407,12 +415,13 @@ ArkodeOptions arkode_options(const ProblemSpec& spec, std::size_t state_size) {
   return o;
 }
 
-// Method of lines: the upwind semi-discretisation (src/mol) integrated by ARKODE, landing exactly
-// on every output time. The dt history goes to DIR/dt_history.csv.
+// Method of lines: the problem's form (src/forms) integrated by ARKODE, landing exactly on every
+// output time. The dt history goes to DIR/dt_history.csv.
 template <int D>
 LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out) {
   Particles<D>& p = scene.particles;
-  SemiDiscretisation<D> sd(scene.box, scene.boundary, scene.materials, p, mol_options(spec));
+  const std::unique_ptr<Form<D>> form = make_form<D>(form_options(spec), scene.box, scene.boundary, scene.materials, p);
+  Form<D>& sd = *form;
   std::vector<double> y(sd.state_size());
   sd.pack(p, y);
   LoopTotals tot;
@@ -464,9 +473,7 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   tot.timings = {{"integrator_and_rhs", tot.loop_seconds}};
   const ComponentSeconds& cs = sd.seconds();
   add_components<D>(tot, scene.boundary, true, cs, sd.search_used(),
-                    fmt::format("WLS order {}{}{}", spec.scheme.order, spec.scheme.order >= 3 ? ", upwind-biased" : ", one-sided",
-                                spec.scheme.limited ? ", with the limiter's order 1 (and curvature) fits" : ""),
-                    "right-hand side loop");
+                    spec.scheme.form == "particle" ? fmt::format("WLS order {}", spec.scheme.order) : "", sd.description());
   tot.components.push_back({"integrator", true,
                             fmt::format("{} {}, N_Vector {}", spec.time.stepper, spec.time.table,
                                         options.vector_threads > 1 ? "openmp" : "serial"),
@@ -478,8 +485,10 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   a["stepper"] = spec.time.stepper;
   a["table"] = spec.time.table;
   a["mode"] = spec.time.dt ? "fixed_dt" : spec.time.rtol ? "adaptive" : "cfl_fixed";
+  a["form"] = spec.scheme.form;
   a["spatial_order"] = spec.scheme.order;
   a["limited"] = spec.scheme.limited;
+  a["lowered_faces"] = mc.lowered_faces;
   a["attempts"] = static_cast<std::int64_t>(st.attempts);
   a["error_test_failures"] = static_cast<std::int64_t>(st.error_test_failures);
   a["stability_limited_steps"] = static_cast<std::int64_t>(st.stability_limited_steps);

@@ -1,6 +1,7 @@
 #include "io/config/ProblemConfig.hpp"
 
 #include "scene/Lattice.hpp"
+#include "forms/Registry.hpp"
 #include "time/Arkode.hpp"
 
 #include <fmt/format.h>
@@ -407,19 +408,33 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.time.max_steps = tim.integer("max_steps", 10000000, "Stop with an error after this many steps.");
   tim.require(p.time.max_steps > 0, "max_steps", "must be > 0");
   p.time.alternate_sweeps = tim.boolean("alternate_sweeps", true, "Alternate the Strang sweep order between steps.");
+  // Under ARKODE the scheme is the method-of-lines form of the same spatial scheme: the order
+  // follows the method (upwind in the conservative form: first order; otherwise 2) unless
+  // scheme.order is given, and a limited method becomes the limited derivatives/reconstruction.
+  const bool conservative_upwind = p.scheme.form == "conservative" && p.scheme.method == "upwind";
+  p.scheme.order = sch.integer("order", conservative_upwind ? 1 : 2,
+                               "time.integrator = arkode: spatial order; particle form: order of the WLS derivatives, "
+                               "1..4 (3, 4 with upwind-biased stencils); conservative form: order of the face "
+                               "reconstruction, 1..3 (3: WENO-type, non-oscillatory by itself). Default 2 (1 for "
+                               "method = \"upwind\" in the conservative form).");
+  sch.require(p.scheme.order >= 1 && p.scheme.order <= 4, "order", "must be 1, 2, 3 or 4");
+  p.scheme.limited = sch.boolean("limited", p.scheme.method == "beam_warming_limited",
+                                 "time.integrator = arkode: particle form: limit each characteristic's upwind derivative "
+                                 "(smooth extrema kept); conservative form, order 2: limited slopes (scheme.limiter) "
+                                 "instead of Beam-Warming's. Default: true for method = \"beam_warming_limited\".");
   if (p.time.integrator == "arkode") {
     const std::string why = "time.integrator = \"arkode\" integrates the method-of-lines right-hand side";
-    sch.require(p.scheme.method == "upwind", "method",
-                why + ", the upwind semi-discretisation: use method = \"upwind\" with scheme.order and scheme.limited "
-                      "(the Beam-Warming dt terms belong to the native stepper)");
-    sch.require(p.scheme.form == "particle", "form", why + " of the particle form only");
-    sch.require(p.geometry_alpha == 0, "method", why + "; radial geometry is native only");
+    sch.require(p.geometry_alpha == 0, "method", why + "; radial geometry (domain.geometry) is native only");
+    sch.require(p.scheme.form != "particle" || p.scheme.volume_update == "characteristic", "volume_update",
+                why + ": the particle form advances V by its characteristic rate (volume_update = \"characteristic\")");
+    FormOptions fo;
+    fo.form = p.scheme.form;
+    fo.order = static_cast<int>(p.scheme.order);
+    fo.limited = p.scheme.limited;
+    fo.kernel_volumes = p.scheme.volume_update == "kernel";
+    const std::string limitation = form_limitation(fo, dim);
+    sch.require(limitation.empty(), sch.has("order") ? "order" : "form", why + ": " + limitation);
   }
-  p.scheme.order = sch.integer("order", 2, "time.integrator = arkode: spatial order of the WLS derivatives, 1..4 "
-                                            "(3, 4 with upwind-biased stencils).");
-  sch.require(p.scheme.order >= 1 && p.scheme.order <= 4, "order", "must be 1, 2, 3 or 4");
-  p.scheme.limited = sch.boolean("limited", false, "time.integrator = arkode: limit each characteristic's upwind "
-                                                    "derivative (smooth extrema kept).");
   p.time.stepper = tim.choice("stepper", arkode_stepper_names(), "erk", "arkode: ERKStep or ARKStep in explicit mode.");
   p.time.table = tim.choice("table", arkode_table_names(), "SSP_RK3", "arkode: Butcher table (see lpm info).");
   p.time.rtol = tim.optional_number("rtol", "arkode: relative tolerance; setting it selects adaptive steps "
