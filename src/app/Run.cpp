@@ -374,24 +374,6 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   return tot;
 }
 
-FormOptions form_options(const ProblemSpec& spec) {
-  FormOptions o;
-  o.form = spec.scheme.form;
-  o.order = static_cast<int>(spec.scheme.order);
-  o.limited = spec.scheme.limited;
-  o.limiter = limiter_from_name(spec.scheme.limiter);
-  o.search = search_method_from_name(spec.scheme.neighbor_search);
-  o.weight = weight_kind_from_string(spec.scheme.wls_weight);
-  // The particle form needs room for its stencils (default_support); the conservative forms take
-  // scheme.support as the native stepper does.
-  o.support = o.form == "particle" ? std::max(spec.scheme.support, default_support(spec.dimension, o.order))
-                                   : spec.scheme.support;
-  o.vacuum_pressure = spec.vacuum_pressure;
-  o.kernel_volumes = spec.scheme.volume_update == "kernel";
-  o.shear_dissipation = spec.scheme.shear_dissipation;
-  return o;
-}
-
 ArkodeOptions arkode_options(const ProblemSpec& spec, std::size_t state_size) {
   ArkodeOptions o;
   o.stepper = spec.time.stepper;
@@ -614,6 +596,25 @@ void reference_csv(const ProblemSpec& spec, double t, int points, const std::fil
 }
 
 }  // namespace
+
+FormOptions form_options(const ProblemSpec& spec) {
+  FormOptions o;
+  o.form = spec.scheme.form;
+  o.order = static_cast<int>(spec.scheme.order);
+  o.limited = spec.scheme.limited;
+  o.limiter = limiter_from_name(spec.scheme.limiter);
+  o.search = search_method_from_name(spec.scheme.neighbor_search);
+  o.weight = weight_kind_from_string(spec.scheme.wls_weight);
+  // The particle form needs room for its stencils (default_support); the conservative forms take
+  // scheme.support as the native stepper does.
+  o.support = o.form == "particle" ? std::max(spec.scheme.support, default_support(spec.dimension, o.order))
+                                   : spec.scheme.support;
+  o.vacuum_pressure = spec.vacuum_pressure;
+  o.geometry_alpha = spec.geometry_alpha;
+  o.kernel_volumes = spec.scheme.volume_update == "kernel";
+  o.shear_dissipation = spec.scheme.shear_dissipation;
+  return o;
+}
 
 NativeOptions native_options(const ProblemSpec& spec) {
   NativeOptions opt;

@@ -1,6 +1,7 @@
 #pragma once
 #include <filesystem>
 
+#include "forms/Registry.hpp"
 #include "io/config/ProblemConfig.hpp"
 #include "time/NativeStepper.hpp"
 
@@ -17,6 +18,8 @@ void validate_run(const ProblemSpec& spec);
 
 // The native stepper's options as the problem file sets them.
 NativeOptions native_options(const ProblemSpec& spec);
+// The options of the problem's form (forms/Registry.hpp) as ARKODE runs take them.
+FormOptions form_options(const ProblemSpec& spec);
 
 // Writes the problem's reference solution at time t, sampled at `points` equally spaced
 // positions along x through the box centre, as CSV (x,density,velocity,pressure; velocity is

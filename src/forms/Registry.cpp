@@ -14,9 +14,11 @@ const std::vector<std::string>& form_names() {
 std::string form_limitation(const FormOptions& o, int dim) {
   if (o.form == "particle") {
     if (o.order < 1 || o.order > 4) return "the particle form's WLS order is 1, 2, 3 or 4";
+    if (o.geometry_alpha != 0 && dim != 1) return "radial geometry is 1D only";
     return {};
   }
   if (o.form == "conservative") {
+    if (o.geometry_alpha != 0) return "the conservative form is planar only";
     if (o.order < 1 || o.order > 3) return "the conservative form's reconstruction order is 1, 2 or 3";
     return "the conservative form has no right-hand side yet";
   }
@@ -36,6 +38,7 @@ std::unique_ptr<Form<D>> make_form(const FormOptions& o, const Box<D>& box, cons
     m.support = o.support;
     m.skin = o.skin;
     m.vacuum_pressure = o.vacuum_pressure;
+    m.geometry_alpha = o.geometry_alpha;
     return std::make_unique<SemiDiscretisation<D>>(box, boundary, std::move(materials), initial, m);
   }
   throw std::invalid_argument("unknown form \"" + o.form + "\"");

@@ -33,6 +33,7 @@ struct FormOptions {
   double support = 0.0;  // neighbour radius in local spacings; <= 0: the form's default
   double skin = 0.3;     // particle form: Verlet skin, as a fraction of the radius
   double vacuum_pressure = 0.0;
+  int geometry_alpha = 0;          // particle form, D = 1: 1 cylindrical, 2 spherical (x = r)
   bool kernel_volumes = false;     // 2D/3D conservative form (scheme/PairwiseFlux.hpp)
   double shear_dissipation = 0.0;  // 2D/3D conservative form (scheme/PairwiseFlux.hpp)
 };

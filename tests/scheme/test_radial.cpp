@@ -11,6 +11,7 @@
 
 #include <fmt/format.h>
 
+#include "../support/FormRuns.hpp"
 #include "../support/NativeSteps.hpp"
 #include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
@@ -284,6 +285,38 @@ TEST_CASE("radial Gaussian pulse at t = 0.01: orders against the radial grid sol
   // The reference (second order, error constant about the LP one's, METHOD.md) has 6 times the
   // finest LP resolution, so about 1/36 of its error.
   check_pulse_orders({200, 400}, {"reference.grid_cells=2400"});
+}
+
+// The particle form's method-of-lines rates with the radial source (forms/particle), under ARKODE
+// SSP_RK3 at the same CFL: second order in space (order 2 unlimited WLS derivatives) and third
+// in time, so >= 1.8 as for the native Beam-Warming steps (measured 2.08, 2.04 from N = 400 to
+// 1600 on the shipped spherical pulse).
+TEST_CASE("radial Gaussian pulse under ARKODE: the particle form's radial source is second order", "[scheme][radial][arkode]") {
+  for (int alpha : {1, 2}) {
+    const std::vector<std::string> o{"reference.grid_cells=2400", fmt::format("domain.geometry=\"{}\"", geometry_name(alpha)),
+                                     "time.integrator=arkode", "scheme.method=beam_warming", "time.table=SSP_RK3"};
+    const auto ref = make_reference<1>(read_problem_text("radial_pulse.toml", kRadialPulse, o), 0.01);
+    REQUIRE(ref);
+    std::vector<double> err;
+    const std::vector<int> ns{200, 400};
+    for (int n : ns) {
+      std::vector<std::string> on = o;
+      on.push_back(fmt::format("particles.spacing={}", 1.0 / n));
+      Particles<1> p;
+      const test::FormRun run = test::run_arkode<1>(read_problem_text("radial_pulse.toml", kRadialPulse, on), p);
+      REQUIRE(run.result.ok());
+      CHECK(run.counters.invalid_returns == 0);
+      std::vector<double> w(p.size()), exact(p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        w[i] = p.m[i] * p.V[i];
+        exact[i] = ref->at(p.x[i]).pressure;
+      }
+      err.push_back(error_norms(std::span<const double>(p.P), exact, w).L1);
+    }
+    const double order = std::log2(err[0] / err[1]);
+    INFO(geometry_name(alpha) << " ARKODE SSP_RK3: L1(P) " << err[0] << " -> " << err[1] << ", order " << order);
+    CHECK(order >= 1.8);
+  }
 }
 
 TEST_CASE("radial Gaussian pulse: the ladder to N = 1600", "[scheme][radial][slow]") {

@@ -9,6 +9,7 @@
 
 #include "geometry/Threads.hpp"
 #include "forms/particle/Limiter.hpp"
+#include "scheme/RadialSource.hpp"
 #include "scheme/Upwind.hpp"
 
 namespace lpm {
@@ -37,6 +38,9 @@ SemiDiscretisation<D>::SemiDiscretisation(const Box<D>& box, const BoundaryKinds
     throw std::invalid_argument("MolOptions.spatial_order must be 1..4, got " + std::to_string(options_.spatial_order));
   if (!(options_.skin >= 0.0)) throw std::invalid_argument("MolOptions.skin must be >= 0");
   if (options_.support <= 0.0) options_.support = default_support(D, options_.spatial_order);
+  if (options_.geometry_alpha != 0 && (D != 1 || options_.geometry_alpha < 0 || options_.geometry_alpha > 2 ||
+                                       box_.lo[0] < 0.0 || box_.periodic[0]))
+    throw std::invalid_argument("radial geometry needs D = 1, alpha 1 or 2, a non-periodic box and lo >= 0");
   if (initial.size() == 0) throw std::invalid_argument("SemiDiscretisation: no particles");
   for (const std::int32_t mat : initial.material)
     if (mat < 0 || static_cast<std::size_t>(mat) >= materials_.size())
@@ -134,7 +138,11 @@ std::size_t SemiDiscretisation<D>::check_and_load(std::span<const double> y) {
 template <int D>
 double SemiDiscretisation<D>::desired_radius() const {
   double h_max = 0.0;
-  for (std::size_t i = 0; i < particle_count(); ++i) h_max = std::max(h_max, std::pow(m_[i] * work_.V[i], 1.0 / D));
+  for (std::size_t i = 0; i < particle_count(); ++i) {
+    const double mV = m_[i] * work_.V[i];
+    h_max = std::max(h_max, options_.geometry_alpha == 0 ? std::pow(mV, 1.0 / D)
+                                                          : radial_spacing(options_.geometry_alpha, mV, work_.x[i][0]));
+  }
   return std::min(options_.support * h_max, periodic_limit());
 }
 
@@ -355,6 +363,16 @@ int SemiDiscretisation<D>::rhs(double /*t*/, std::span<const double> y, std::spa
         udot[i * D + k] = r.u;
         xdot[i * D + k] = work_.u[i][k];
       }
+      if constexpr (D == 1) {
+        // Radial symmetry: the divergence alpha u / r that the planar derivatives do not see.
+        // A particle on or past the axis has none (as NativeStepper's source step keeps it).
+        if (options_.geometry_alpha != 0 && work_.x[i][0] > 0.0) {
+          const RadialState r = radial_source_rates(
+              eos, RadialState{Vi, Pi}, radial_divergence(options_.geometry_alpha, work_.u[i][0], work_.x[i][0]));
+          V_t += r.V;
+          P_t += r.P;
+        }
+      }
       Vdot[i] = V_t;
       Pdot[i] = P_t;
     }
@@ -387,6 +405,7 @@ std::string SemiDiscretisation<D>::description() const {
   const int q = options_.spatial_order;
   std::string s = "particle form, upwind WLS order " + std::to_string(q) + (q >= 3 ? ", upwind-biased" : ", one-sided");
   if (options_.limited) s += ", limited (with the limiter's order 1 and curvature fits)";
+  if (options_.geometry_alpha != 0) s += options_.geometry_alpha == 1 ? ", cylindrical source" : ", spherical source";
   return s;
 }
 

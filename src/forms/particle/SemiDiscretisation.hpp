@@ -67,6 +67,9 @@ struct MolOptions {
   double support = 0.0;
   double skin = 0.3;  // Verlet skin, as a fraction of the radius
   double vacuum_pressure = 0.0;  // pressure of free-surface ghosts
+  // 0 planar; 1 cylindrical, 2 spherical (D = 1, x = r >= 0): the rates gain the geometric
+  // source of scheme/RadialSource.hpp and the local spacing is m V / r^alpha.
+  int geometry_alpha = 0;
 };
 
 // Enough room for full stencils on a lattice: in 1D 3.1 spacings (order 4 takes 3 upwind points);

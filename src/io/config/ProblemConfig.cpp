@@ -424,7 +424,6 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
                                  "instead of Beam-Warming's. Default: true for method = \"beam_warming_limited\".");
   if (p.time.integrator == "arkode") {
     const std::string why = "time.integrator = \"arkode\" integrates the method-of-lines right-hand side";
-    sch.require(p.geometry_alpha == 0, "method", why + "; radial geometry (domain.geometry) is native only");
     sch.require(p.scheme.form != "particle" || p.scheme.volume_update == "characteristic", "volume_update",
                 why + ": the particle form advances V by its characteristic rate (volume_update = \"characteristic\")");
     FormOptions fo;
@@ -432,6 +431,7 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
     fo.order = static_cast<int>(p.scheme.order);
     fo.limited = p.scheme.limited;
     fo.kernel_volumes = p.scheme.volume_update == "kernel";
+    fo.geometry_alpha = static_cast<int>(p.geometry_alpha);
     const std::string limitation = form_limitation(fo, dim);
     sch.require(limitation.empty(), sch.has("order") ? "order" : "form", why + ": " + limitation);
   }

@@ -1,0 +1,62 @@
+#pragma once
+// A form (forms/Form.hpp) integrated by ARKODE in a test, as app/Run.cpp's arkode_loop does it:
+// the CFL bound at every step, the form's geometry at every step's start, accepted states checked.
+#include <algorithm>
+#include <climits>
+#include <memory>
+#include <vector>
+
+#include "app/Run.hpp"
+#include "forms/Registry.hpp"
+#include "scene/Setup.hpp"
+#include "time/Arkode.hpp"
+
+namespace lpm::test {
+
+struct FormRun {
+  EvolveResult result;
+  ArkodeStats stats;
+  FormCounters counters;
+};
+
+// Advances p to t_end with `form`; cfl <= 0: no stability bound (fixed_dt must then be set).
+template <int D>
+FormRun integrate_form(Form<D>& form, Particles<D>& p, double t_end, const ArkodeOptions& options, double cfl) {
+  std::vector<double> y(form.state_size());
+  form.pack(p, y);
+  OdeSystem sys;
+  sys.size = y.size();
+  sys.rhs = [&form](double t, std::span<const double> s, std::span<double> r) { return form.rhs(t, s, r); };
+  if (cfl > 0.0) sys.stable_dt = [&form, cfl](double, std::span<const double> s) { return form.stable_dt(s, cfl); };
+  sys.begin_step = [&form](double, std::span<const double> s) { form.begin_step(s); };
+  sys.check_state = [&form](double, std::span<const double> s) {
+    return static_cast<int>(std::min<std::size_t>(form.count_invalid(s), INT_MAX));
+  };
+  ArkodeIntegrator integrator(std::move(sys), y, 0.0, options);
+  FormRun run;
+  run.result = integrator.evolve_to(t_end, y);
+  run.stats = integrator.stats();
+  form.unpack(y, p);
+  run.counters = form.counters();
+  return run;
+}
+
+// The problem's own form and integrator options (time.table, fixed CFL unless time.dt or
+// time.rtol is set), integrated to time.end_time; p is the final state.
+template <int D>
+FormRun run_arkode(const ProblemSpec& spec, Particles<D>& p) {
+  Scene<D> scene = build_scene<D>(spec);
+  const std::unique_ptr<Form<D>> form =
+      make_form<D>(form_options(spec), scene.box, scene.boundary, scene.materials, scene.particles);
+  ArkodeOptions o;
+  o.table = spec.time.table;
+  o.fixed_dt = spec.time.dt;
+  o.cfl_fixed = !spec.time.dt && !spec.time.rtol;
+  if (spec.time.rtol) o.rtol = *spec.time.rtol;
+  o.atol = spec.time.atol;
+  o.record_history = false;
+  p = scene.particles;
+  return integrate_form<D>(*form, p, spec.time.end_time, o, spec.time.dt ? 0.0 : spec.time.cfl);
+}
+
+}  // namespace lpm::test
