@@ -24,7 +24,7 @@ struct FormOptions {
   // particle: order of the WLS derivatives, 1..4; conservative: order of the face
   // reconstruction, 1 (particle states), 2 (slopes), 3 (WENO-type, non-oscillatory by itself).
   int order = 2;
-  // particle: mol/Limiter.hpp on each characteristic; conservative order 2: limited slopes in
+  // particle: forms/particle/Limiter.hpp on each characteristic; conservative order 2: limited slopes in
   // the characteristic variables (unlimited: each wave's upwind difference, Beam-Warming).
   bool limited = false;
   Limiter limiter = Limiter::VanLeer;  // conservative order 2, limited

@@ -1,4 +1,4 @@
-// The particle semi-discretisation (src/mol) integrated by ARKODE (src/time/Arkode): every
+// The particle semi-discretisation (src/forms/particle) integrated by ARKODE (src/time/Arkode): every
 // exposed table reaches its nominal temporal order on a linear sound wave, adaptive runs meet
 // their tolerance, and an invalid state is handled (retried smaller or a clean stop).
 #include <catch2/catch.hpp>

@@ -37,7 +37,7 @@
 // Image neighbours are searched afresh in every evaluation (the images move and change in
 // number); that search only has the images as sources.
 //
-// Limiter (limited = true): mol/Limiter.hpp, per characteristic and axis.
+// Limiter (limited = true): forms/particle/Limiter.hpp, per characteristic and axis.
 #include <array>
 #include <cstdint>
 #include <optional>
