@@ -2,7 +2,7 @@
 """Every shipped problem under every integrator family: error and cost, one Markdown table.
 
   integrator_table.py [PROBLEM.toml ...] [--output-dir DIR] [--lpm PATH] [--rtol R]
-                      [--shipped] [--jobs 1]
+                      [--shipped | --smoke]
 
 Each problem runs as shipped (the native stepper, or what its file says) and with
 `--set time.integrator=arkode` plus one table: SSP_RK2, SSP_RK3 and RK4 at the problem's fixed CFL
@@ -11,14 +11,17 @@ steps capped by the CFL stability bound). Nothing else is changed: the spatial s
 the file names (a limited method becomes the limited derivatives or reconstruction, see README).
 
 Without --shipped, problems whose shipped run takes minutes are run at the coarser settings of
-QUICK below (named in the table); with --shipped every problem runs exactly as shipped.
+QUICK below (named in the table); with --shipped every problem runs exactly as shipped. --smoke
+(the CTest check that every problem runs under every integrator family) runs coarser still
+(SMOKE) to a twentieth of each end time, and counts a configuration lpm refuses as a failure.
 A configuration that `lpm check` refuses is a row with the reason lpm gives; a run that fails
 is a row with its failure. The error is L1 of density (pressure where the problem has no
 density error) against the problem's own reference; cost is the loop time (summary.json's
 timings without output and reference_and_errors) with steps and right-hand-side evaluations.
 
 Writes DIR/integrator_table.csv and DIR/integrator_table.md (default DIR output/integrator_table)
-and prints the table. Exit 0 when every run that lpm accepted succeeded, 1 otherwise.
+and prints the table. Exit 0 when every run that lpm accepted succeeded (with --smoke: every
+configuration was accepted and succeeded), 1 otherwise; 2 for bad arguments.
 """
 
 import argparse
@@ -60,6 +63,24 @@ QUICK = {
 }
 
 
+# Coarse settings of --smoke: a few hundred particles at most, so that every run takes well
+# under a second (2D/3D problems; 1D problems run at their shipped spacing).
+SMOKE = {
+    "sod_2d": ["particles.spacing=0.02"],
+    "sod_2d_diagonal": ["particles.spacing=0.05"],
+    "sod_3d": ["particles.spacing=0.04"],
+    "noh_2d": ["particles.spacing=0.05"],
+    "sedov_2d": ["particles.spacing=0.08", "fluid.0.initial.radius=0.1"],
+    "gresho_vortex_2d": ["particles.spacing=0.05"],
+    "yee_vortex_2d": ["particles.spacing=0.5"],
+    "sound_wave_2d": ["particles.spacing=0.05"],
+    "liquid_disk_2d": ["particles.spacing=0.1"],
+    "vacuum_ball_3d": ["particles.spacing=0.25"],
+    "uniform_2d": ["particles.spacing=0.1"],
+    "uniform_3d": ["particles.spacing=0.2"],
+}
+
+
 def check(lpm, problem, sets):
     """None when lpm accepts the configuration, else its message."""
     command = [str(lpm), "check", str(problem)]
@@ -91,7 +112,9 @@ def main():
     parser.add_argument("--output-dir", type=pathlib.Path, default=REPO / "output" / "integrator_table")
     parser.add_argument("--lpm", type=pathlib.Path, default=DEFAULT_LPM)
     parser.add_argument("--rtol", type=float, default=1e-4)
-    parser.add_argument("--shipped", action="store_true", help="run every problem as shipped (no QUICK settings)")
+    modes = parser.add_mutually_exclusive_group()
+    modes.add_argument("--shipped", action="store_true", help="run every problem as shipped (no QUICK settings)")
+    modes.add_argument("--smoke", action="store_true", help="tiny runs; refusals count as failures")
     args = parser.parse_args()
     if not args.lpm.exists():
         print(f"integrator_table: no lpm at {args.lpm}", file=sys.stderr)
@@ -106,13 +129,19 @@ def main():
             print(f"integrator_table: cannot read {path}: {error}", file=sys.stderr)
             return 2
         name = problem.get("problem", {}).get("name", path.stem)
-        base = [] if args.shipped else QUICK.get(name, [])
+        end_time = problem["time"]["end_time"]
+        if args.smoke:
+            end_time /= 20
+            base = SMOKE.get(name, []) + ["reference.kind=none"] + time_overrides(problem, end_time)
+        else:
+            base = ([] if args.shipped else QUICK.get(name, [])) + time_overrides(problem, end_time)[1:]
         # Only the final state is written (the error is taken there).
-        base = base + time_overrides(problem, problem["time"]["end_time"])[1:] + ["output.initial_snapshot=false"]
+        base = base + ["output.initial_snapshot=false"]
         for config, sets in configurations(args.rtol):
             row = {"problem": name, "config": config, "settings": " ".join(s for s in base if "spacing" in s)}
             refused = check(args.lpm, path, base + sets)
             if refused:
+                failed = failed or args.smoke
                 row["status"] = "cannot run: " + refused.split("error: ", 1)[-1]
                 rows.append(row)
                 continue

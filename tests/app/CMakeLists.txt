@@ -2,3 +2,10 @@
 add_test(NAME lpm_cli COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_cli.py $<TARGET_FILE:lpm>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(lpm_cli PROPERTIES LABELS fast)
+# Every shipped problem under ARKODE (SSP_RK2, SSP_RK3, RK4 at its CFL; DP5 and BS3 adaptive)
+# with `--set time.integrator=arkode` alone, at tiny settings: each runs to the end (or lpm says
+# why it cannot, which fails the test).
+add_test(NAME every_problem_every_integrator
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/integrator_table.py --smoke
+                 --lpm $<TARGET_FILE:lpm> --output-dir ${CMAKE_CURRENT_BINARY_DIR}/integrator_smoke)
+set_tests_properties(every_problem_every_integrator PROPERTIES LABELS fast)
