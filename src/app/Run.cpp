@@ -412,7 +412,12 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   double t_begun = 0.0;
   OdeSystem sys;
   sys.size = y.size();
-  sys.rhs = [&sd](double t, std::span<const double> state, std::span<double> rate) { return sd.rhs(t, state, rate); };
+  // A form reports an internal error by -1 and its message; thrown here, ARKODE's failure names it.
+  sys.rhs = [&sd](double t, std::span<const double> state, std::span<double> rate) {
+    const int status = sd.rhs(t, state, rate);
+    if (status < 0) throw std::runtime_error(sd.last_error());
+    return status;
+  };
   if (!spec.time.dt)
     sys.stable_dt = [&sd, &spec](double, std::span<const double> state) { return sd.stable_dt(state, spec.time.cfl); };
   sys.check_state = [&sd](double, std::span<const double> state) {

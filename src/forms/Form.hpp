@@ -60,8 +60,10 @@ class Form {
 
   // ydot = f(t, y). Returns 0 on success, or the number of invalid particles (non-finite
   // values, V <= 0, P <= the EOS floor), in which case ydot is zeroed; -1 when an internal
-  // error prevented the evaluation. Never throws.
+  // error prevented the evaluation (last_error() says which). Never throws.
   virtual int rhs(double t, std::span<const double> y, std::span<double> ydot) = 0;
+  // The message of the error behind the last -1 of rhs (empty before any).
+  virtual const std::string& last_error() const = 0;
 
   // The number of invalid particles in y (as rhs counts them); throws for a state of the wrong
   // size. An accepted step's state is checked with it, since no rhs sees it before the next step.

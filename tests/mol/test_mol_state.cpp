@@ -169,6 +169,7 @@ TEST_CASE("invalid states are counted and returned, never thrown", "[mol]") {
   CHECK(sd.counters().invalid_particles == 5);
   // A state of the wrong size is an internal error: -1, still no exception.
   CHECK(sd.rhs(0.0, std::span<const double>(y).first(10), ydot) == -1);
+  CHECK(sd.last_error().find("values, expected") != std::string::npos);  // the size mismatch, named
   // The good state still evaluates after all that.
   CHECK(sd.rhs(0.0, y, ydot) == 0);
 }

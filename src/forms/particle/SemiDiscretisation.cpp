@@ -377,7 +377,8 @@ int SemiDiscretisation<D>::rhs(double /*t*/, std::span<const double> y, std::spa
       Pdot[i] = P_t;
     }
     return 0;
-  } catch (const std::exception&) {
+  } catch (const std::exception& e) {
+    last_error_ = e.what();
     return -1;
   }
 }

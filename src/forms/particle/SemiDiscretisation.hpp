@@ -101,6 +101,7 @@ class SemiDiscretisation final : public Form<D> {
   // values, V <= 0, P <= the EOS floor), in which case ydot is zeroed; -1 when an internal
   // error prevented the evaluation (an exception caught here). Never throws.
   int rhs(double t, std::span<const double> y, std::span<double> ydot) override;
+  const std::string& last_error() const override { return last_error_; }
 
   // The number of invalid particles in y (as rhs counts them); throws for a state of the wrong
   // size. An accepted step's state is checked with it, since no rhs sees it before the next step.
@@ -145,6 +146,7 @@ class SemiDiscretisation final : public Form<D> {
   MolOptions options_;
   FormCounters counters_;
   std::optional<InvalidParticle> last_invalid_;
+  std::string last_error_;
   ComponentSeconds seconds_;
   std::optional<SearchMethod> search_used_;
   std::vector<double> m_;
