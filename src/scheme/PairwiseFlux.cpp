@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 #include <variant>
 
@@ -329,27 +330,6 @@ std::int64_t apply(Particles<D>& p, const std::vector<Eos>& materials, const Pai
   return invalid;
 }
 
-// Kernel sums omega_i = sum_j W(|d_ij| / R_ij) / R_ij^D over the pairs and i itself, at the
-// positions x (particles) and m (mirrors); V omega is what the kernel volumes keep constant.
-template <int D>
-void kernel_sums(const Box<D>& box, double support, const BoundaryImages<D>& mirrors, const PairwiseScratch<D>& s,
-                 const std::vector<Vec<D>>& x, const std::vector<Vec<D>>& m, std::vector<double>& omega) {
-  const std::int64_t n = static_cast<std::int64_t>(x.size());
-  omega.resize(x.size());
-#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
-  for (std::int64_t i = 0; i < n; ++i) {
-    const double Ri = support * s.h[i];
-    double sum = 1.0 / std::pow(Ri, D);  // W(0) = 1
-    for (Index j : s.pairs.of(static_cast<std::size_t>(i))) {
-      const bool mirror = j >= n;
-      const double R = 0.5 * support * (s.h[i] + s.h[mirror ? mirrors.source[j - n] : j]);
-      const Vec<D>& xj = mirror ? m[j - n] : x[j];
-      sum += wendland(box.displacement(x[i], xj).norm() / R) / std::pow(R, D);
-    }
-    omega[i] = sum;
-  }
-}
-
 // The candidates within R_ij of each other at the positions x (particles) and s.mirror_x,
 // into s.pairs in the candidates' order.
 template <int D>
@@ -414,18 +394,31 @@ void release_faces(PairwiseScratch<D>& s) {
 }  // namespace
 
 template <int D>
-ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
-                                        const BoundaryKinds<D>& boundary, const BoundaryImages<D>& mirrors,
-                                        const PairwiseOptions& o, const NeighborList& candidates,
-                                        std::span<const double> h, double dt, PairwiseScratch<D>& s) {
-  ConservativeCounters counters;
+void pairwise_images(const Particles<D>& p, const Box<D>& box, const BoundaryKinds<D>& boundary, double depth,
+                     BoundaryImages<D>& images) {
+  BoundaryKinds<D> kinds = boundary;
+  for (auto& sides : kinds)
+    for (BoundaryKind& k : sides)
+      if (k == BoundaryKind::Outflow) k = BoundaryKind::Periodic;
+  build_images<D>(p, box, kinds, depth, images, GhostVelocity::Source, FreeSideImages::SurfaceOnly);
+}
+
+template <int D>
+void pairwise_candidates(std::span<const Vec<D>> sources, std::size_t n, const BoundaryImages<D>& mirrors,
+                         std::span<const double> h, double support, double radius, const Box<D>& box,
+                         NeighborSearch<D>& search, std::vector<double>& radii, NeighborList& candidates) {
+  radii.resize(sources.size());
+  for (std::size_t i = 0; i < sources.size(); ++i) radii[i] = std::min(radius, support * h[i < n ? i : mirrors.source[i - n]]);
+  search.find_pairs(sources, n, radii, box, candidates);
+}
+
+template <int D>
+void pairwise_begin_step(const Particles<D>& p, const Box<D>& box, const BoundaryImages<D>& mirrors, double support,
+                         const NeighborList& candidates, std::span<const double> h, PairwiseScratch<D>& s) {
   const std::size_t n = p.size();
-  if (n == 0) return counters;
   s.h.assign(h.begin(), h.end());
-  // Pairs within R_ij at the start; the stage reuses them (its particles moved by less than a
-  // spacing, and the weight vanishes smoothly at R_ij).
   s.mirror_x = mirrors.x;
-  select_pairs<D>(p.x, mirrors, box, o.support, candidates, s);
+  select_pairs<D>(p.x, mirrors, box, support, candidates, s);
   number_faces(s.pairs, s.face_of, s.face_count);
   // Surface particles and those up to two pairs away: their open faces reach that far.
   s.near_surface.assign(n, 0);
@@ -435,14 +428,86 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
       if (s.near_surface[i] == hop)
         for (Index j : s.pairs.of(i))
           if (j < static_cast<Index>(n) && s.near_surface[j] == 0) s.near_surface[j] = hop + 1;
+}
+
+template <int D>
+void pairwise_rates(const Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
+                    const BoundaryKinds<D>& boundary, const BoundaryImages<D>& mirrors, const PairwiseOptions& o,
+                    ConservativeOrder q, PairwiseScratch<D>& s) {
+  Faces<D>(p, materials, box, boundary, mirrors, o, s).rates(q);
+}
+
+template <int D>
+void pairwise_kernel_sums(const Box<D>& box, double support, const BoundaryImages<D>& mirrors,
+                          const PairwiseScratch<D>& s, const std::vector<Vec<D>>& x, const std::vector<Vec<D>>& m,
+                          std::vector<double>& omega) {
+  const std::int64_t n = static_cast<std::int64_t>(x.size());
+  omega.resize(x.size());
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i) {
+    const double Ri = support * s.h[i];
+    double sum = 1.0 / std::pow(Ri, D);  // W(0) = 1
+    for (Index j : s.pairs.of(static_cast<std::size_t>(i))) {
+      const bool mirror = j >= n;
+      const double R = 0.5 * support * (s.h[i] + s.h[mirror ? mirrors.source[j - n] : j]);
+      const Vec<D>& xj = mirror ? m[j - n] : x[j];
+      sum += wendland(box.displacement(x[i], xj).norm() / R) / std::pow(R, D);
+    }
+    omega[i] = sum;
+  }
+}
+
+template <int D>
+double pairwise_stable_dt(const Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
+                          const BoundaryImages<D>& mirrors, std::span<const Vec<D>> sources,
+                          const NeighborList& candidates, std::span<const double> h, bool kernel_volumes, double cfl) {
+  // Per pair of neighbours: their distance over the larger sound speed plus their closing
+  // speed. The global l_min / max(c, |u|) pairs the smallest gap (Sedov's compressed shell)
+  // with the largest sound speed (its hot, rarefied centre) and was 50 times smaller.
+  // The lists of find_pairs are symmetric among particles and a pair's bound is the same bits
+  // from either side, so each pair of particles is taken once, from its lower particle.
+  const std::size_t n = p.size();
+  const std::int64_t count = static_cast<std::int64_t>(n);
+  std::vector<double> sound(n);
+#pragma omp parallel for schedule(static) if (count >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < count; ++i) sound[i] = sound_speed(materials[p.material[i]], p.P[i], p.V[i]);
+  auto velocity = [&](Index j) {
+    return j < static_cast<Index>(n) ? p.u[j] : reflected<D>(mirrors, j - n, p.u[mirrors.source[j - n]]);
+  };
+  double dt = std::numeric_limits<double>::infinity();
+#pragma omp parallel for reduction(min : dt) schedule(static) if (count >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < count; ++i) {
+    for (Index j : candidates.of(i)) {
+      if (j < i) continue;
+      const Vec<D> d = box.displacement(p.x[i], sources[j]);
+      const double r = d.norm();
+      const double closing = std::max(0.0, -(velocity(j) - p.u[i]).dot(d) / r);
+      const std::size_t sj = j < static_cast<Index>(n) ? static_cast<std::size_t>(j) : mirrors.source[j - n];
+      const double gap = kernel_volumes ? std::max(r, 0.5 * (h[i] + h[sj])) : r;
+      dt = std::min(dt, gap / (std::max(sound[i], sound[sj]) + closing));
+    }
+  }
+  return cfl * dt;
+}
+
+template <int D>
+ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
+                                        const BoundaryKinds<D>& boundary, const BoundaryImages<D>& mirrors,
+                                        const PairwiseOptions& o, const NeighborList& candidates,
+                                        std::span<const double> h, double dt, PairwiseScratch<D>& s) {
+  ConservativeCounters counters;
+  const std::size_t n = p.size();
+  if (n == 0) return counters;
+  // Pairs within R_ij at the start; the stage reuses them (its particles moved by less than a
+  // spacing, and the weight vanishes smoothly at R_ij).
+  pairwise_begin_step<D>(p, box, mirrors, o.support, candidates, h, s);
   s.x0 = p.x;
   s.u0 = p.u;
   s.V0 = p.V;
   s.P0 = p.P;
-  Faces<D> faces(p, materials, box, boundary, mirrors, o, s);
   const bool kernel = o.kernel_volumes;
   if (kernel && s.kernel_scale.empty()) {
-    kernel_sums<D>(box, o.support, mirrors, s, p.x, mirrors.x, s.omega);
+    pairwise_kernel_sums<D>(box, o.support, mirrors, s, p.x, mirrors.x, s.omega);
     s.kernel_scale.resize(n);
     for (std::size_t i = 0; i < n; ++i) s.kernel_scale[i] = p.m[i] * p.V[i] * s.omega[i];
     s.kernel_ids = p.id;
@@ -463,7 +528,7 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     for (std::size_t i = 0; i < n; ++i) s.x_new[i] = box.wrap(s.x0[i] + shift(i));
     s.mirror_new = mirrors.x;
     for (std::size_t k = 0; k < mirrors.size(); ++k) s.mirror_new[k] += reflected<D>(mirrors, k, shift(mirrors.source[k]));
-    if (kernel) kernel_sums<D>(box, o.support, mirrors, s, s.x_new, s.mirror_new, s.omega);
+    if (kernel) pairwise_kernel_sums<D>(box, o.support, mirrors, s, s.x_new, s.mirror_new, s.omega);
   };
 
   // One stage from the current state of p; a stage with invalid particles is redone at first
@@ -472,7 +537,7 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     s.u1 = p.u;
     s.V1 = p.V;
     s.P1 = p.P;
-    faces.rates(o.order);
+    pairwise_rates<D>(p, materials, box, boundary, mirrors, o, o.order, s);
     if (kernel) move(average);
     std::int64_t invalid = apply(p, materials, s, dt, average, kernel);
     if (invalid > 0 && o.order != ConservativeOrder::First) {
@@ -480,7 +545,7 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
       p.u = s.u1;
       p.V = s.V1;
       p.P = s.P1;
-      faces.rates(ConservativeOrder::First);
+      pairwise_rates<D>(p, materials, box, boundary, mirrors, o, ConservativeOrder::First, s);
       invalid = apply(p, materials, s, dt, average, kernel);
     }
     if (invalid > 0) {
@@ -509,17 +574,30 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   return counters;
 }
 
-template ConservativeCounters pairwise_flux_step<1>(Particles<1>&, const std::vector<Eos>&, const Box<1>&,
-                                                    const BoundaryKinds<1>&, const BoundaryImages<1>&,
-                                                    const PairwiseOptions&, const NeighborList&,
-                                                    std::span<const double>, double, PairwiseScratch<1>&);
-template ConservativeCounters pairwise_flux_step<2>(Particles<2>&, const std::vector<Eos>&, const Box<2>&,
-                                                    const BoundaryKinds<2>&, const BoundaryImages<2>&,
-                                                    const PairwiseOptions&, const NeighborList&,
-                                                    std::span<const double>, double, PairwiseScratch<2>&);
-template ConservativeCounters pairwise_flux_step<3>(Particles<3>&, const std::vector<Eos>&, const Box<3>&,
-                                                    const BoundaryKinds<3>&, const BoundaryImages<3>&,
-                                                    const PairwiseOptions&, const NeighborList&,
-                                                    std::span<const double>, double, PairwiseScratch<3>&);
+#define LPM_PAIRWISE_INSTANTIATE(D)                                                                                 \
+  template void pairwise_images<D>(const Particles<D>&, const Box<D>&, const BoundaryKinds<D>&, double,              \
+                                   BoundaryImages<D>&);                                                              \
+  template void pairwise_candidates<D>(std::span<const Vec<D>>, std::size_t, const BoundaryImages<D>&,               \
+                                       std::span<const double>, double, double, const Box<D>&, NeighborSearch<D>&,   \
+                                       std::vector<double>&, NeighborList&);                                         \
+  template void pairwise_begin_step<D>(const Particles<D>&, const Box<D>&, const BoundaryImages<D>&, double,         \
+                                       const NeighborList&, std::span<const double>, PairwiseScratch<D>&);           \
+  template void pairwise_rates<D>(const Particles<D>&, const std::vector<Eos>&, const Box<D>&,                       \
+                                  const BoundaryKinds<D>&, const BoundaryImages<D>&, const PairwiseOptions&,         \
+                                  ConservativeOrder, PairwiseScratch<D>&);                                           \
+  template void pairwise_kernel_sums<D>(const Box<D>&, double, const BoundaryImages<D>&, const PairwiseScratch<D>&,  \
+                                        const std::vector<Vec<D>>&, const std::vector<Vec<D>>&,                      \
+                                        std::vector<double>&);                                                       \
+  template double pairwise_stable_dt<D>(const Particles<D>&, const std::vector<Eos>&, const Box<D>&,                 \
+                                        const BoundaryImages<D>&, std::span<const Vec<D>>, const NeighborList&,      \
+                                        std::span<const double>, bool, double);                                      \
+  template ConservativeCounters pairwise_flux_step<D>(Particles<D>&, const std::vector<Eos>&, const Box<D>&,         \
+                                                      const BoundaryKinds<D>&, const BoundaryImages<D>&,             \
+                                                      const PairwiseOptions&, const NeighborList&,                   \
+                                                      std::span<const double>, double, PairwiseScratch<D>&);
+
+LPM_PAIRWISE_INSTANTIATE(1)
+LPM_PAIRWISE_INSTANTIATE(2)
+LPM_PAIRWISE_INSTANTIATE(3)
 
 }  // namespace lpm

@@ -102,6 +102,7 @@
 #include "eos/Eos.hpp"
 #include "geometry/Box.hpp"
 #include "neighbors/NeighborList.hpp"
+#include "neighbors/NeighborSearch.hpp"
 #include "particles/Particles.hpp"
 #include "scheme/Conservative1D.hpp"
 #include "scheme/Upwind.hpp"
@@ -159,6 +160,58 @@ struct PairwiseScratch {
   std::vector<std::int64_t> kernel_ids;  // the particles' ids then
   std::vector<Vec<D>> x_new, mirror_new;  // positions the stage moves to, with the mirrors
 };
+
+// The pieces of a step, shared by pairwise_flux_step (with NativeStepper) and the form behind the
+// rates interface (forms/pairwise/PairwiseForm.hpp), so that both compute the same bits.
+//
+// The images of the form at p's positions: the wall mirrors within `depth` of the walls and the
+// free-surface particles (images.surface), no ghosts or outflow images (the open faces close
+// outflow and free sides): outflow sides are built as periodic ones, free sides as surface
+// particles only. `depth` is the candidates' search radius.
+template <int D>
+void pairwise_images(const Particles<D>& p, const Box<D>& box, const BoundaryKinds<D>& boundary, double depth,
+                     BoundaryImages<D>& images);
+
+// The candidate pairs of a step: `sources` are the n particles followed by the positions of
+// `mirrors`, each searched within its own radius min(radius, support h) (h of the particle or of
+// the mirror's source), so the lists hold the pairs within support * max(h_i, h_j) (rows sorted,
+// as NeighborSearch::find_pairs gives them). `radii` is scratch.
+template <int D>
+void pairwise_candidates(std::span<const Vec<D>> sources, std::size_t n, const BoundaryImages<D>& mirrors,
+                         std::span<const double> h, double support, double radius, const Box<D>& box,
+                         NeighborSearch<D>& search, std::vector<double>& radii, NeighborList& candidates);
+
+// The pairs of a step from its start state p (mirrors at mirrors.x, h_i = (m V)^(1/D) at p): into
+// s the spacings h, s.mirror_x = mirrors.x, the candidates within R_ij (s.pairs), the faces'
+// numbering and the near-surface marks. Every stage of the step is evaluated on these pairs.
+template <int D>
+void pairwise_begin_step(const Particles<D>& p, const Box<D>& box, const BoundaryImages<D>& mirrors, double support,
+                         const NeighborList& candidates, std::span<const double> h, PairwiseScratch<D>& s);
+
+// The rates at the state p (positions, u, V, P; mirrors at s.mirror_x, their states reflected from
+// their sources') on the pairs of the last pairwise_begin_step, with face states at order q:
+// s.rate_vol = d(m V)/dt, s.rate_mom = m du/dt, s.rate_E = m dE/dt (E = e + |u|^2 / 2) and
+// s.motion, each particle's face-corrected velocity (dx/dt). A function of p and s.mirror_x alone.
+template <int D>
+void pairwise_rates(const Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
+                    const BoundaryKinds<D>& boundary, const BoundaryImages<D>& mirrors, const PairwiseOptions& options,
+                    ConservativeOrder q, PairwiseScratch<D>& s);
+
+// Kernel sums omega_i = sum_j W(|d_ij| / R_ij) / R_ij^D over s.pairs and i itself, with the
+// spacings s.h, at the positions x (particles) and mirror_x (mirrors); V omega is what the kernel
+// volumes keep constant (V_i = kernel_scale_i / (m_i omega_i)).
+template <int D>
+void pairwise_kernel_sums(const Box<D>& box, double support, const BoundaryImages<D>& mirrors,
+                          const PairwiseScratch<D>& s, const std::vector<Vec<D>>& x,
+                          const std::vector<Vec<D>>& mirror_x, std::vector<double>& omega);
+
+// The step bound of the form: cfl * min over the candidate pairs of |d_ij| / (max(c_i, c_j) +
+// closing speed), with kernel volumes max(|d_ij|, (h_i + h_j) / 2) for |d_ij|. `sources` as for
+// pairwise_candidates at p's positions (mirrors' velocities reflected from their sources').
+template <int D>
+double pairwise_stable_dt(const Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
+                          const BoundaryImages<D>& mirrors, std::span<const Vec<D>> sources,
+                          const NeighborList& candidates, std::span<const double> h, bool kernel_volumes, double cfl);
 
 // Advances x, V, u, P of all particles by dt. `mirrors` are the wall mirrors of the fluid (no
 // ghosts) at the current positions, with the free-surface particles in `surface`; `candidates` are the neighbour lists of the particles

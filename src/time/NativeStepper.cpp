@@ -72,14 +72,8 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     const ScopedSeconds timed(seconds_.images);
     if (options_.conservative) {
       // The pairwise flux form takes the wall mirrors and the surface particles, not ghosts or
-      // outflow images: it closes outflow and free sides itself (scheme/PairwiseFlux.hpp). With
-      // outflow sides built as periodic ones and free sides as surface particles only, the
-      // images are the mirrors alone.
-      BoundaryKinds<D> kinds = boundary_;
-      for (auto& sides : kinds)
-        for (BoundaryKind& k : sides)
-          if (k == BoundaryKind::Outflow) k = BoundaryKind::Periodic;
-      build_images<D>(p, box_, kinds, radius, images_, GhostVelocity::Source, FreeSideImages::SurfaceOnly);
+      // outflow images: it closes outflow and free sides itself (scheme/PairwiseFlux.hpp).
+      pairwise_images<D>(p, box_, boundary_, radius, images_);
     } else {
       build_images<D>(p, box_, boundary_, radius, images_);
     }
@@ -95,10 +89,7 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
       // The flux form uses pairs within support (h_i + h_j) / 2 only: each particle and mirror
       // within its own support * h (so the pairs within support * max(h_i, h_j)). Its time step
       // comes from these pairs (stable_dt), not from l_min.
-      radii_.resize(x.size());
-      for (std::size_t i = 0; i < x.size(); ++i)
-        radii_[i] = std::min(radius, options_.support * h_[i < p.size() ? i : images_.source[i - p.size()]]);
-      search_.find_pairs(x, p.size(), radii_, box_, neighbors_);
+      pairwise_candidates<D>(x, p.size(), images_, h_, options_.support, radius, box_, search_, radii_, neighbors_);
       search_used_ = SearchMethod::KdTree;
       return;
     }
@@ -198,35 +189,8 @@ bool NativeStepper<D>::builds_second_order_operators() const {
 
 template <int D>
 double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
-  if (D > 1 && options_.conservative) {
-    // Per pair of neighbours: their distance over the larger sound speed plus their closing
-    // speed. The global l_min / max(c, |u|) pairs the smallest gap (Sedov's compressed shell)
-    // with the largest sound speed (its hot, rarefied centre) and was 50 times smaller.
-    // The lists of find_pairs are symmetric among particles and a pair's bound is the same bits
-    // from either side, so each pair of particles is taken once, from its lower particle.
-    const std::size_t n = p.size();
-    const std::int64_t count = static_cast<std::int64_t>(n);
-    std::vector<double> sound(n);
-#pragma omp parallel for schedule(static) if (count >= kMinParallelParticles)
-    for (std::int64_t i = 0; i < count; ++i) sound[i] = sound_speed(materials_[p.material[i]], p.P[i], p.V[i]);
-    auto velocity = [&](Index j) {
-      return j < static_cast<Index>(n) ? p.u[j] : reflected<D>(images_, j - n, p.u[images_.source[j - n]]);
-    };
-    double dt = std::numeric_limits<double>::infinity();
-#pragma omp parallel for reduction(min : dt) schedule(static) if (count >= kMinParallelParticles)
-    for (std::int64_t i = 0; i < count; ++i) {
-      for (Index j : neighbors_.of(i)) {
-        if (j < i) continue;
-        const Vec<D> d = box_.displacement(p.x[i], sources_[j]);
-        const double r = d.norm();
-        const double closing = std::max(0.0, -(velocity(j) - p.u[i]).dot(d) / r);
-        const std::size_t sj = j < static_cast<Index>(n) ? static_cast<std::size_t>(j) : images_.source[j - n];
-        const double gap = options_.kernel_volumes ? std::max(r, 0.5 * (h_[i] + h_[sj])) : r;
-        dt = std::min(dt, gap / (std::max(sound[i], sound[sj]) + closing));
-      }
-    }
-    return cfl * dt;
-  }
+  if (D > 1 && options_.conservative)
+    return pairwise_stable_dt<D>(p, materials_, box_, images_, sources_, neighbors_, h_, options_.kernel_volumes, cfl);
   double s_max = 0.0;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for reduction(max : s_max) schedule(static) if (n >= kMinParallelParticles)
