@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "forms/pairwise/PairwiseForm.hpp"
 #include "forms/particle/SemiDiscretisation.hpp"
 
 namespace lpm {
@@ -18,7 +19,9 @@ std::string form_limitation(const FormOptions& o, int dim) {
   }
   if (o.form == "conservative") {
     if (o.order < 1 || o.order > 3) return "the conservative form's reconstruction order is 1, 2 or 3";
-    return "the conservative form has no right-hand side yet";
+    if (dim == 1) return "the conservative form has no right-hand side yet";
+    if (o.order == 3) return "the 2D/3D conservative form reconstructs at order 1 or 2 (order 3 is not implemented)";
+    return {};
   }
   return "unknown form \"" + o.form + "\"";
 }
@@ -37,6 +40,20 @@ std::unique_ptr<Form<D>> make_form(const FormOptions& o, const Box<D>& box, cons
     m.skin = o.skin;
     m.vacuum_pressure = o.vacuum_pressure;
     return std::make_unique<SemiDiscretisation<D>>(box, boundary, std::move(materials), initial, m);
+  }
+  if constexpr (D >= 2) {
+    if (o.form == "conservative") {
+      PairwiseOptions p;
+      p.order = o.order == 1 ? ConservativeOrder::First
+                : o.limited    ? ConservativeOrder::Limited
+                               : ConservativeOrder::BeamWarming;
+      p.limiter = o.limiter;
+      p.support = o.support > 0.0 ? o.support : kPairwiseDefaultSupport;
+      p.vacuum_pressure = o.vacuum_pressure;
+      p.kernel_volumes = o.kernel_volumes;
+      p.shear_dissipation = o.shear_dissipation;
+      return std::make_unique<PairwiseForm<D>>(box, boundary, std::move(materials), initial, p);
+    }
   }
   throw std::invalid_argument("unknown form \"" + o.form + "\"");
 }

@@ -408,7 +408,8 @@ void pairwise_candidates(std::span<const Vec<D>> sources, std::size_t n, const B
                          std::span<const double> h, double support, double radius, const Box<D>& box,
                          NeighborSearch<D>& search, std::vector<double>& radii, NeighborList& candidates) {
   radii.resize(sources.size());
-  for (std::size_t i = 0; i < sources.size(); ++i) radii[i] = std::min(radius, support * h[i < n ? i : mirrors.source[i - n]]);
+  for (std::size_t i = 0; i < sources.size(); ++i)
+    radii[i] = std::min(radius, support * h[i < n ? i : mirrors.source[i - n]]);
   search.find_pairs(sources, n, radii, box, candidates);
 }
 
