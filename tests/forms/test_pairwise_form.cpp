@@ -88,51 +88,55 @@ Differences differences(const Particles<D>& a, const Particles<D>& b) {
           field_difference<S>(n, scalar(a.V), scalar(b.V)), field_difference<S>(n, scalar(a.P), scalar(b.P))};
 }
 
-// One step through the form by the native step's Runge-Kutta scheme, SSP-RK2 (Heun) at order 2
-// and forward Euler at order 1, against one native step from the scene's initial state (changed
-// by `modify`), at the native CFL step of cfl 0.5. Returns the field differences.
+// `steps` steps through the form by the native step's Runge-Kutta scheme, SSP-RK2 (Heun) at
+// order 2 and forward Euler at order 1, against as many native steps from the scene's initial
+// state (changed by `modify`), each of the native CFL step of cfl 0.5. The form's state is
+// carried from step to step (packed once). Returns the field differences at the end.
 template <int D, class Modify>
-Differences step_against_native(const ProblemSpec& spec, const char* label, Modify&& modify) {
+Differences step_against_native(const ProblemSpec& spec, const char* label, int steps, Modify&& modify) {
   Scene<D> scene = build_scene<D>(spec);
   modify(scene.particles);
   Particles<D> p = scene.particles;
   NativeStepper<D> native(scene.box, scene.boundary, scene.materials, conservative_native(spec));
-  native.prepare(p);
-  const double dt = native.stable_dt(p, 0.5);
   const auto form = make_form<D>(form_options(spec), scene.box, scene.boundary, scene.materials, p);
-  std::vector<double> y0(form->state_size()), f(y0.size()), y1(y0.size()), y(y0.size());
-  form->pack(p, y0);
-  form->begin_step(y0);
-  // The same bound at the same state; the form's pressure comes back from its energy (round-off).
-  CHECK(form->stable_dt(y0, 0.5) == Approx(dt).epsilon(1e-12));
-  native.step(p, dt);
+  std::vector<double> y(form->state_size()), f(y.size()), y1(y.size());
+  form->pack(p, y);
+  const bool heun = spec.scheme.method != "upwind";
+  for (int step = 0; step < steps; ++step) {
+    native.prepare(p);
+    const double dt = native.stable_dt(p, 0.5);
+    form->begin_step(y);
+    // The same bound at the same state; the form's pressure comes back from its energy (round-off).
+    // With kernel volumes after the first step, the volumes differ (see "ten steps" below).
+    if (step == 0 || !form_options(spec).kernel_volumes) CHECK(form->stable_dt(y, 0.5) == Approx(dt).epsilon(1e-12));
+    native.step(p, dt);
+    REQUIRE(form->rhs(0.0, y, f) == 0);
+    for (std::size_t k = 0; k < y.size(); ++k) y1[k] = y[k] + dt * f[k];
+    if (heun) {
+      REQUIRE(form->rhs(dt, y1, f) == 0);
+      for (std::size_t k = 0; k < y.size(); ++k) y[k] = 0.5 * (y[k] + y1[k] + dt * f[k]);
+    } else {
+      y = y1;
+    }
+  }
   // The native step lowers a stage with an invalid particle to first order, which the form does
   // not: the comparison needs steps without it.
   REQUIRE(native.counters().lowered_to_first_order == 0);
   REQUIRE(native.counters().kept_old_state == 0);
-
-  const bool heun = spec.scheme.method != "upwind";
-  REQUIRE(form->rhs(0.0, y0, f) == 0);
-  for (std::size_t k = 0; k < y.size(); ++k) y1[k] = y0[k] + dt * f[k];
-  if (heun) {
-    REQUIRE(form->rhs(dt, y1, f) == 0);
-    for (std::size_t k = 0; k < y.size(); ++k) y[k] = 0.5 * (y0[k] + y1[k] + dt * f[k]);
-  } else {
-    y = y1;
-  }
-  CHECK(form->counters().rhs_calls == (heun ? 2 : 1));
+  CHECK(form->counters().rhs_calls == (heun ? 2 : 1) * steps);
   CHECK(form->counters().invalid_returns == 0);
+  CHECK(form->counters().list_builds == steps + 1);  // at construction, then one per begin_step
   Particles<D> q;
   form->unpack(y, q);
   const Differences d = differences(q, p);
-  std::printf("%s vs native, %-50s n = %4zu: x %.1e, u %.1e, V %.1e, P %.1e\n", heun ? "heun " : "euler", label,
-              p.size(), d.x, d.u, d.V, d.P);
+  std::printf("%s vs native, %2d step(s), %-50s n = %4zu: x %.1e, u %.1e, V %.1e, P %.1e\n", heun ? "heun " : "euler",
+              steps, label, p.size(), d.x, d.u, d.V, d.P);
   return d;
 }
 
 template <int D>
 Differences step_against_native(const ProblemSpec& spec, const char* label) {
-  return step_against_native<D>(spec, label, [](Particles<D>&) {});
+  return step_against_native<D>(spec, label, 1, [](Particles<D>&) {});
 }
 
 // The ball at rest has rates at its surface only: a smooth velocity and pressure field gives
@@ -245,9 +249,10 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
-// Sod 2D to t = 0.2 through the form with ARKODE at the native run's fixed CFL (every step
-// stable_dt of its start, as the native loop), L1(rho) against the exact solution.
-double arkode_sod_l1(const ProblemSpec& spec, const std::string& table, double& seconds) {
+// A 2D problem to its end time through the form with ARKODE at the native run's fixed CFL
+// (every step stable_dt of its start, as the native loop), L1(rho) against its reference. `clean`:
+// no state along the way is invalid (no retried step).
+double arkode_l1(const ProblemSpec& spec, const std::string& table, bool clean, double& seconds) {
   const auto t0 = std::chrono::steady_clock::now();
   Scene<2> scene = build_scene<2>(spec);
   const auto form = make_form<2>(form_options(spec), scene.box, scene.boundary, scene.materials, scene.particles);
@@ -269,41 +274,46 @@ double arkode_sod_l1(const ProblemSpec& spec, const std::string& table, double& 
   const EvolveResult r = integrator.evolve_to(spec.time.end_time, y);
   INFO(r.message);
   REQUIRE(r.ok());
-  CHECK(integrator.stats().rhs_recoveries == 0);
-  CHECK(form->counters().invalid_returns == 0);
+  if (clean) {
+    CHECK(integrator.stats().rhs_recoveries == 0);
+    CHECK(form->counters().invalid_returns == 0);
+  }
   // One build at construction, then one per begin_step: at the start and after every step.
   CHECK(form->counters().list_builds == integrator.stats().steps + 2);
   Particles<2> p;
   form->unpack(y, p);
   seconds = seconds_since(t0);
-  std::printf("  %s: %ld steps, %ld rhs evaluations\n", table.c_str(), integrator.stats().steps,
-              integrator.stats().rhs_evaluations);
+  std::printf("  %s: %ld steps, %ld rhs evaluations, %ld steps retried smaller, %lld invalid rhs returns\n",
+              table.c_str(), integrator.stats().steps, integrator.stats().rhs_evaluations,
+              integrator.stats().rhs_recoveries, static_cast<long long>(form->counters().invalid_returns));
   return l1_density<2>(spec, p, spec.time.end_time);
 }
 
-double native_sod_l1(const ProblemSpec& spec, double& seconds, long& steps) {
+// `clean`: no stage lowered to first order.
+double native_l1(const ProblemSpec& spec, bool clean, double& seconds, long& steps) {
   const auto t0 = std::chrono::steady_clock::now();
   Scene<2> scene = build_scene<2>(spec);
   NativeStepper<2> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
   test::step_to(stepper, scene.particles, spec.time.end_time, spec.time.cfl);
-  REQUIRE(stepper.counters().lowered_to_first_order == 0);
-  REQUIRE(stepper.counters().kept_old_state == 0);
+  if (clean) CHECK(stepper.counters().lowered_to_first_order == 0);
+  CHECK(stepper.counters().kept_old_state == 0);
+  std::printf("  native: %lld particle stages lowered to first order\n",
+              static_cast<long long>(stepper.counters().lowered_to_first_order));
   seconds = seconds_since(t0);
   steps = static_cast<long>(stepper.counters().steps);
   return l1_density<2>(spec, scene.particles, spec.time.end_time);
 }
 
-void sod_arkode_against_native(double h) {
-  const ProblemSpec spec = problem("sod_2d.toml", {fmt::format("particles.spacing={}", h)});
+void arkode_against_native(const ProblemSpec& spec, const char* label, bool clean) {
   REQUIRE(spec.scheme.form == "conservative");
   double t_native = 0.0, t_rk2 = 0.0, t_rk3 = 0.0;
   long steps = 0;
-  const double native = native_sod_l1(spec, t_native, steps);
-  const double rk2 = arkode_sod_l1(spec, "SSP_RK2", t_rk2);
-  const double rk3 = arkode_sod_l1(spec, "SSP_RK3", t_rk3);
-  std::printf("Sod 2D h = %g, CFL %g: L1(rho) native %.4e (%ld steps, %.2f s), ARKODE SSP_RK2 %.4e (%.2f s), "
+  const double native = native_l1(spec, clean, t_native, steps);
+  const double rk2 = arkode_l1(spec, "SSP_RK2", clean, t_rk2);
+  const double rk3 = arkode_l1(spec, "SSP_RK3", clean, t_rk3);
+  std::printf("%s, CFL %g: L1(rho) native %.4e (%ld steps, %.2f s), ARKODE SSP_RK2 %.4e (%.2f s), "
               "SSP_RK3 %.4e (%.2f s)\n",
-              h, spec.time.cfl, native, steps, t_native, rk2, t_rk2, rk3, t_rk3);
+              label, spec.time.cfl, native, steps, t_native, rk2, t_rk2, rk3, t_rk3);
   CHECK(rk2 < 1.2 * native);
   CHECK(rk3 < 1.2 * native);
   // Not better by more than the time scheme can explain either: the same spatial discretisation.
@@ -357,15 +367,42 @@ TEST_CASE("pairwise form: one step equals the native step (3D ball with free sur
     const Differences d = step_against_native<3>(
         problem("vacuum_ball_3d.toml",
                 {"particles.spacing=0.25", "scheme.form=conservative", fmt::format("scheme.method={}", method)}),
-        label.c_str(), stir);
+        label.c_str(), 1, stir);
     INFO(label);
     CHECK(d.max() < kRoundOff);
   }
   const Differences d = step_against_native<3>(
       problem("vacuum_ball_3d.toml", {"particles.spacing=0.25", "scheme.form=conservative",
                                       "scheme.volume_update=kernel", "scheme.shear_dissipation=1"}),
-      "ball, beam_warming_limited, kernel volumes, shear 1", stir);
+      "ball, beam_warming_limited, kernel volumes, shear 1", 1, stir);
   CHECK(d.max() < kRoundOff);
+}
+
+// Over several steps the form's carried state (E instead of P) keeps to the native one: the
+// round-off of each step is carried on, not a difference of the schemes.
+//
+// Kernel volumes part from the native steps after the first: each stage here takes V from the
+// kernel sums of its own step (V is a function of y on the step's pairs), while the native step's
+// first stage uses the volumes its previous step ended with, the previous step's sums; the two
+// differ by the change of the sums as the spacings h are renewed, most at free surfaces, where
+// the sums are truncated and depend on h. Measured after 10 steps: u 2.4e-3 (Sod tube), 3.7e-2
+// (disk), of the fields' scales; both schemes are as accurate (Sedov, ARKODE case below).
+TEST_CASE("pairwise form: ten steps stay with the native steps", "[forms][pairwise]") {
+  const auto none = [](Particles<2>&) {};
+  const Differences sod = step_against_native<2>(problem("sod_2d.toml", {"particles.spacing=0.02"}),
+                                                 "Sod tube, order 2 limited, shear 1", 10, none);
+  CHECK(sod.max() < 10 * kRoundOff);
+  const Differences disk = step_against_native<2>(problem("liquid_disk_2d.toml", {"particles.spacing=0.1"}),
+                                                  "disk, order 2 limited", 10, none);
+  CHECK(disk.max() < 10 * kRoundOff);
+  const Differences sod_kernel = step_against_native<2>(
+      problem("sod_2d.toml", {"particles.spacing=0.02", "scheme.volume_update=kernel"}),
+      "Sod tube, order 2 limited, shear 1, kernel volumes", 10, none);
+  CHECK(sod_kernel.max() < 1e-2);
+  const Differences disk_kernel = step_against_native<2>(
+      problem("liquid_disk_2d.toml", {"particles.spacing=0.1", "scheme.volume_update=kernel"}),
+      "disk, order 2 limited, kernel volumes", 10, none);
+  CHECK(disk_kernel.max() < 1e-1);
 }
 
 // Each face's exchange is computed once and added to one particle, subtracted from the other:
@@ -512,11 +549,25 @@ TEST_CASE("pairwise form: registry", "[forms][pairwise]") {
   CHECK(dynamic_cast<PairwiseForm<2>*>(unlimited.get())->options().order == ConservativeOrder::BeamWarming);
 }
 
-// h = 0.01: 1000 particles, 177 native steps.
+// h = 0.01: 1000 particles, 176 native steps.
 TEST_CASE("pairwise form: ARKODE SSP_RK2 and SSP_RK3 on Sod 2D match the native stepper", "[forms][pairwise]") {
-  sod_arkode_against_native(0.01);
+  arkode_against_native(problem("sod_2d.toml", {"particles.spacing=0.01"}), "Sod 2D, h = 0.01", true);
+}
+
+// Kernel volumes through ARKODE: Sedov to t = 0.1 (3600 particles), at first order. At second
+// order the blast's first steps have invalid stage states (negative internal energy of the cold
+// background behind the front): the native step lowers those stages to first order (8 particle
+// stages here) and goes on, while ARKODE's retries at a quarter of the CFL step fail again on the
+// next full CFL step: it gives up at t = 0.0026 after 10 reductions (h = 0.04, SSP_RK2, CFL 0.5;
+// the refused stage at t = 0.0032, 8 invalid particles). Without a fallback in rhs
+// (rhs does not depend on dt) the second-order form needs a smaller CFL number there.
+TEST_CASE("pairwise form: ARKODE on Sedov 2D (kernel volumes, order 1) matches the native stepper",
+          "[forms][pairwise]") {
+  arkode_against_native(problem("sedov_2d.toml", {"particles.spacing=0.04", "time.end_time=0.1", "output.times=[0.1]",
+                                                  "scheme.method=upwind"}),
+                        "Sedov 2D, order 1, h = 0.04, t = 0.1", true);
 }
 
 TEST_CASE("pairwise form: ARKODE on Sod 2D at h = 0.005", "[forms][pairwise][slow]") {
-  sod_arkode_against_native(0.005);
+  arkode_against_native(problem("sod_2d.toml", {"particles.spacing=0.005"}), "Sod 2D, h = 0.005", true);
 }
