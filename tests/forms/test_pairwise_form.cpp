@@ -555,12 +555,11 @@ TEST_CASE("pairwise form: ARKODE SSP_RK2 and SSP_RK3 on Sod 2D match the native 
 }
 
 // Kernel volumes through ARKODE: Sedov to t = 0.1 (3600 particles), at first order. At second
-// order the blast's first steps have invalid stage states (negative internal energy of the cold
-// background behind the front): the native step lowers those stages to first order (8 particle
-// stages here) and goes on, while ARKODE's retries at a quarter of the CFL step fail again on the
-// next full CFL step: it gives up at t = 0.0026 after 10 reductions (h = 0.04, SSP_RK2, CFL 0.5;
-// the refused stage at t = 0.0032, 8 invalid particles). Without a fallback in rhs
-// (rhs does not depend on dt) the second-order form needs a smaller CFL number there.
+// order the blast's first steps have invalid stage states: the native step lowers those stages
+// to first order (8 particle stages here) and goes on, while ARKODE's retries at a quarter of the
+// CFL step fail again on the next full CFL step: it gives up at t = 0.0026 after 10 reductions
+// (h = 0.04, SSP_RK2, CFL 0.5; the refused stage at t = 0.0032, 8 invalid particles). rhs has no
+// dt-dependent fallback, so the second-order form needs other steps there (not measured).
 TEST_CASE("pairwise form: ARKODE on Sedov 2D (kernel volumes, order 1) matches the native stepper",
           "[forms][pairwise]") {
   arkode_against_native(problem("sedov_2d.toml", {"particles.spacing=0.04", "time.end_time=0.1", "output.times=[0.1]",

@@ -18,7 +18,10 @@
 // omega the kernel sums of pairwise_kernel_sums on the pairs and spacings of the current step,
 // kernel_scale = m V omega of the initial state at construction (on the pairs the first step
 // would build), as pairwise_flux_step keeps them. begin_step takes V from the previous step's
-// pairs (as the native stepper's state carries it) to set the new step's spacings.
+// pairs (as the native stepper's state carries it) to set the new step's spacings; every stage
+// then takes it from the new step's. The native step's first stage uses the previous step's
+// volumes instead, so after the first step the two part by the change of the sums as h is
+// renewed (not round-off: 2e-3 of u's scale after 10 steps of a Sod tube; tests/forms).
 //
 // Per step, begin_step(y) does at y what pairwise_flux_step's step start does with
 // NativeStepper::prepare: h_i = (m V)^(1/D), radius = support * max h (capped at 0.499 of the
@@ -87,6 +90,9 @@ class PairwiseForm final : public Form<D> {
   // the conservative form); 0 for an invalid state.
   double stable_dt(std::span<const double> y, double cfl) override;
 
+  // rhs_calls, list_builds (the construction's and one per begin_step that built), invalid_returns
+  // and invalid_particles; rebuilds_in_rhs and lowered_faces stay 0 (no rebuilds inside a step;
+  // the per-face fallback of the reconstruction is not counted).
   const FormCounters& counters() const override { return counters_; }
   // images (mirrors), neighbors (candidates and pairs) in begin_step; update: the rates in rhs.
   const ComponentSeconds& seconds() const override { return seconds_; }
