@@ -154,9 +154,11 @@ void stir(Particles<3>& p) {
 // dividing by m (the native step by dt / m); its mirrors are reflections of the moved sources
 // (2 c - x) where the native step shifts the old mirrors, and its positions are the average
 // (x0 + x1 + dt w1) / 2 instead of x0 + dt (w0 + w1) / 2. Each is a few ulps, carried through one
-// stage's rates (amplified by about the CFL number): 1e-12 of a field's scale leaves a margin of
-// 100 over the largest difference measured (1e-14), while any difference in the rates
-// themselves is of order dt times them, above 1e-4 here.
+// stage's rates (amplified by about the CFL number, and in the stiffened-gas disk by its bulk
+// modulus: a V's ulp is 1e-13 of its pressure scale). Measured: at most 4e-16 in the gas scenes,
+// 6e-14 in the disk; 1e-12 of a field's scale leaves a margin of 16 over that, while any
+// difference in the rates themselves is of order dt times them: Heun against the one-stage Euler
+// step differed by 0.2 of the fields' scales.
 constexpr double kRoundOff = 1e-12;
 
 // A state of mixed gradients for the conservation sums: positions jittered by 0.2 of the
