@@ -38,7 +38,7 @@ ProblemSpec problem(const std::string& file, const std::vector<std::string>& ove
 }
 
 // The form's options as the problem file sets the native stepper's (conservative form).
-FormOptions form_options(const ProblemSpec& spec) {
+FormOptions conservative_options(const ProblemSpec& spec) {
   FormOptions o;
   o.form = "conservative";
   o.order = spec.scheme.method == "upwind" ? 1 : 2;
@@ -98,7 +98,7 @@ Differences step_against_native(const ProblemSpec& spec, const char* label, int 
   modify(scene.particles);
   Particles<D> p = scene.particles;
   NativeStepper<D> native(scene.box, scene.boundary, scene.materials, conservative_native(spec));
-  const auto form = make_form<D>(form_options(spec), scene.box, scene.boundary, scene.materials, p);
+  const auto form = make_form<D>(conservative_options(spec), scene.box, scene.boundary, scene.materials, p);
   std::vector<double> y(form->state_size()), f(y.size()), y1(y.size());
   form->pack(p, y);
   const bool heun = spec.scheme.method != "upwind";
@@ -108,7 +108,7 @@ Differences step_against_native(const ProblemSpec& spec, const char* label, int 
     form->begin_step(y);
     // The same bound at the same state; the form's pressure comes back from its energy (round-off).
     // With kernel volumes after the first step, the volumes differ (see "ten steps" below).
-    if (step == 0 || !form_options(spec).kernel_volumes) CHECK(form->stable_dt(y, 0.5) == Approx(dt).epsilon(1e-12));
+    if (step == 0 || !conservative_options(spec).kernel_volumes) CHECK(form->stable_dt(y, 0.5) == Approx(dt).epsilon(1e-12));
     native.step(p, dt);
     REQUIRE(form->rhs(0.0, y, f) == 0);
     for (std::size_t k = 0; k < y.size(); ++k) y1[k] = y[k] + dt * f[k];
@@ -257,7 +257,7 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 double arkode_l1(const ProblemSpec& spec, const std::string& table, bool clean, double& seconds) {
   const auto t0 = std::chrono::steady_clock::now();
   Scene<2> scene = build_scene<2>(spec);
-  const auto form = make_form<2>(form_options(spec), scene.box, scene.boundary, scene.materials, scene.particles);
+  const auto form = make_form<2>(conservative_options(spec), scene.box, scene.boundary, scene.materials, scene.particles);
   std::vector<double> y(form->state_size());
   form->pack(scene.particles, y);
   OdeSystem sys;
@@ -458,7 +458,7 @@ TEST_CASE("pairwise form: state checks, pack and unpack, sizes", "[forms][pairwi
   const Particles<2>& p = scene.particles;
   const std::size_t n = p.size();
   for (const bool kernel : {false, true}) {
-    FormOptions o = form_options(spec);
+    FormOptions o = conservative_options(spec);
     o.kernel_volumes = kernel;
     const auto form = make_form<2>(o, scene.box, scene.boundary, scene.materials, p);
     INFO("kernel volumes " << kernel);

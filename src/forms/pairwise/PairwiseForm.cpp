@@ -217,7 +217,8 @@ int PairwiseForm<D>::rhs(double /*t*/, std::span<const double> y, std::span<doub
       Edot[i] = scratch_.rate_E[i] / m_[i];
     }
     return 0;
-  } catch (const std::exception&) {
+  } catch (const std::exception& e) {
+    last_error_ = e.what();
     return -1;
   }
 }

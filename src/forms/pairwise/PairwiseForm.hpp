@@ -81,6 +81,7 @@ class PairwiseForm final : public Form<D> {
   // ydot = f(t, y) (see top). Returns 0, the number of invalid particles (ydot zeroed), or -1 for
   // a wrongly sized y or ydot or an exception inside (caught here). Never throws.
   int rhs(double t, std::span<const double> y, std::span<double> ydot) override;
+  const std::string& last_error() const override { return last_error_; }
 
   // Invalid particles of y: non-finite x or u, or (V, P) not a valid state of the EOS.
   std::size_t count_invalid(std::span<const double> y) override;
@@ -117,6 +118,7 @@ class PairwiseForm final : public Form<D> {
   PairwiseOptions options_;
   FormCounters counters_;
   std::optional<InvalidParticle> last_invalid_;
+  std::string last_error_;
   ComponentSeconds seconds_;
   std::vector<double> m_;
   std::vector<std::int64_t> id_;
