@@ -476,6 +476,7 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   a["spatial_order"] = spec.scheme.order;
   a["limited"] = spec.scheme.limited;
   a["lowered_faces"] = mc.lowered_faces;
+  a["lowered_particles"] = mc.lowered_particles;
   a["attempts"] = static_cast<std::int64_t>(st.attempts);
   a["error_test_failures"] = static_cast<std::int64_t>(st.error_test_failures);
   a["stability_limited_steps"] = static_cast<std::int64_t>(st.stability_limited_steps);
@@ -618,6 +619,7 @@ FormOptions form_options(const ProblemSpec& spec) {
   o.geometry_alpha = spec.geometry_alpha;
   o.kernel_volumes = spec.scheme.volume_update == "kernel";
   o.shear_dissipation = spec.scheme.shear_dissipation;
+  o.positivity_cfl = spec.time.cfl;
   return o;
 }
 

@@ -31,6 +31,8 @@ struct FormCounters {
   std::int64_t invalid_particles = 0;  // invalid particles summed over those calls
   std::int64_t lowered_faces = 0;      // conservative forms: face states reconstructed at first order
                                        // because the higher-order one was not a valid state
+  std::int64_t lowered_particles = 0;  // conservative forms: particles whose faces the positivity
+                                       // fallback lowered to first order, summed over rhs calls
 };
 
 // The first invalid particle of the last state rhs or count_invalid refused, for diagnostics.

@@ -160,6 +160,8 @@ class Faces {
   // The face between lo < hi (hi may be a mirror), computed from (lo, hi) alone so that both
   // particles get bit-identical values and the exchanges cancel exactly.
   bool face(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f) const {
+    // A face of a particle marked in s.first_order is reconstructed at first order on both sides.
+    if (!s_.first_order.empty() && (s_.first_order[lo] || s_.first_order[source(hi)])) q = ConservativeOrder::First;
     const Site a = site(lo), b = site(hi);
     const Vec<D> d = box_.displacement(a.x, b.x);
     const double w = weight(a, b, d);

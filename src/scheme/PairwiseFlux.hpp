@@ -149,6 +149,9 @@ struct PairwiseScratch {
   std::vector<Matrix> grad_u;  // row k: grad of u_k
   std::vector<double> rate_vol, rate_E;
   std::vector<Vec<D>> rate_mom;
+  // Empty, or per particle: nonzero where the faces are reconstructed at first order whatever the
+  // order asked (the positivity fallback of forms/pairwise/PairwiseForm.hpp).
+  std::vector<std::uint8_t> first_order;
   // Particle velocity with its faces' normal velocities (see above): at the stage, at the step's start.
   std::vector<Vec<D>> motion, w0;
   std::vector<Vec<D>> mirror_x;  // mirror positions at the stage

@@ -30,8 +30,10 @@ const char* limiter_text(Limiter l) {
 
 template <int D>
 PairwiseForm<D>::PairwiseForm(const Box<D>& box, const BoundaryKinds<D>& boundary, std::vector<Eos> materials,
-                              const Particles<D>& initial, const PairwiseOptions& options)
-    : box_(box), boundary_(boundary), materials_(std::move(materials)), options_(options) {
+                              const Particles<D>& initial, const PairwiseOptions& options, double positivity_cfl)
+    : box_(box), boundary_(boundary), materials_(std::move(materials)), options_(options),
+      positivity_cfl_(positivity_cfl) {
+  if (!(positivity_cfl_ >= 0.0)) throw std::invalid_argument("PairwiseForm: positivity_cfl must be >= 0");
   if (!(options_.support > 0.0)) throw std::invalid_argument("PairwiseForm: support must be > 0");
   if (initial.size() == 0) throw std::invalid_argument("PairwiseForm: no particles");
   for (const std::int32_t mat : initial.material)
@@ -203,6 +205,13 @@ int PairwiseForm<D>::rhs(double /*t*/, std::span<const double> y, std::span<doub
       return static_cast<int>(std::min<std::size_t>(bad, INT_MAX));
     }
     pairwise_rates<D>(work_, materials_, box_, boundary_, images_, options_, options_.order, scratch_);
+    if (options_.order != ConservativeOrder::First && positivity_cfl_ > 0.0) {
+      if (const std::size_t lowered = mark_first_order(); lowered > 0) {
+        counters_.lowered_particles += static_cast<std::int64_t>(lowered);
+        pairwise_rates<D>(work_, materials_, box_, boundary_, images_, options_, options_.order, scratch_);
+      }
+      scratch_.first_order.clear();
+    }
     const std::size_t n = particle_count();
     double* xdot = ydot.data();
     double* udot = xdot + n * D;
@@ -224,11 +233,38 @@ int PairwiseForm<D>::rhs(double /*t*/, std::span<const double> y, std::span<doub
 }
 
 template <int D>
-double PairwiseForm<D>::stable_dt(std::span<const double> y, double cfl) {
-  if (load(y) > 0) return 0.0;
+double PairwiseForm<D>::pair_dt(double cfl) {
   sources_.assign(work_.x.begin(), work_.x.end());
   sources_.insert(sources_.end(), scratch_.mirror_x.begin(), scratch_.mirror_x.end());
   return pairwise_stable_dt<D>(work_, materials_, box_, images_, sources_, candidates_, h_, kernel(), cfl);
+}
+
+template <int D>
+double PairwiseForm<D>::stable_dt(std::span<const double> y, double cfl) {
+  if (load(y) > 0) return 0.0;
+  return pair_dt(cfl);
+}
+
+template <int D>
+std::size_t PairwiseForm<D>::mark_first_order() {
+  const double tau = pair_dt(positivity_cfl_);
+  const std::size_t n = particle_count();
+  scratch_.first_order.assign(n, 0);
+  std::size_t marked = 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Eos& eos = materials_[material_[i]];
+    const double f = tau / m_[i];
+    // With kernel volumes V follows the positions; the test keeps the current V.
+    const double V = kernel() ? work_.V[i] : work_.V[i] + f * scratch_.rate_vol[i];
+    const Vec<D> u = work_.u[i] + f * scratch_.rate_mom[i];
+    const double E =
+        internal_energy(eos, work_.P[i], work_.V[i]) + 0.5 * work_.u[i].squaredNorm() + f * scratch_.rate_E[i];
+    const double P = pressure_from_internal_energy(eos, E - 0.5 * u.squaredNorm(), V);
+    if (is_valid_state(eos, P, V) && u.allFinite()) continue;
+    scratch_.first_order[i] = 1;
+    ++marked;
+  }
+  return marked;
 }
 
 template <int D>

@@ -31,10 +31,17 @@
 // mirror at the reflection of its source's position in y across the mirror's walls, and
 //   x' = the face-corrected motion, u' = rate_mom / m, V' = rate_vol / m, E' = rate_E / m
 // from pairwise_rates, the native scheme's own code. rhs depends on y and the step's pairs
-// only, never on dt, the stage or begin_step's state. The native step lowers a stage with an
-// invalid particle to first order; here there is no such fallback: an invalid state is reported
-// by rhs' return value (the integrator retries smaller). Invalid face states of the
-// reconstruction still fall back to the particle states per face, inside the rates.
+// only, never on dt, the stage or begin_step's state. Invalid face states of the reconstruction
+// fall back to the particle states per face, inside the rates.
+//
+// Positivity fallback (positivity_cfl > 0, orders 2): the native step lowers a stage with an
+// invalid particle to first order, which depends on dt. Here the rates themselves decide, from y
+// alone: with tau = pairwise_stable_dt(y, positivity_cfl), the largest forward-Euler step an SSP
+// Runge-Kutta stage takes at that CFL, every particle whose state y_i + tau f_i(y) would be
+// invalid (V or P, E - |u|^2/2 through its EOS) gets all its faces reconstructed at first order,
+// on both sides (so the exchanges still cancel), and the rates are evaluated again. Without it
+// ARKODE could not run Sedov at order 2 and CFL 0.5: every full CFL step gave an invalid stage
+// (quarter-size retries passed, the next full step failed again; gave up at t = 0.0026).
 //
 // Orders: ConservativeOrder::First (face states = particle states), BeamWarming (each wave's
 // upwind difference) and Limited (limited characteristic slopes), as the native stepper's.
@@ -63,8 +70,9 @@ class PairwiseForm final : public Form<D> {
  public:
   // Throws std::invalid_argument for no particles, a material index without an Eos, support <= 0,
   // an invalid initial state or a boundary build_images refuses.
+  // positivity_cfl: see the top (0: no fallback).
   PairwiseForm(const Box<D>& box, const BoundaryKinds<D>& boundary, std::vector<Eos> materials,
-               const Particles<D>& initial, const PairwiseOptions& options);
+               const Particles<D>& initial, const PairwiseOptions& options, double positivity_cfl);
 
   std::size_t particle_count() const override { return m_.size(); }
   std::size_t state_size() const override { return particle_count() * (2 * D + (kernel() ? 1 : 2)); }
@@ -91,9 +99,10 @@ class PairwiseForm final : public Form<D> {
   // the conservative form); 0 for an invalid state.
   double stable_dt(std::span<const double> y, double cfl) override;
 
-  // rhs_calls, list_builds (the construction's and one per begin_step that built), invalid_returns
-  // and invalid_particles; rebuilds_in_rhs and lowered_faces stay 0 (no rebuilds inside a step;
-  // the per-face fallback of the reconstruction is not counted).
+  // rhs_calls, list_builds (the construction's and one per begin_step that built), invalid_returns,
+  // invalid_particles and lowered_particles (the positivity fallback's); rebuilds_in_rhs and
+  // lowered_faces stay 0 (no rebuilds inside a step; the per-face fallback of the reconstruction
+  // is not counted).
   const FormCounters& counters() const override { return counters_; }
   // images (mirrors), neighbors (candidates and pairs) in begin_step; update: the rates in rhs.
   const ComponentSeconds& seconds() const override { return seconds_; }
@@ -110,12 +119,17 @@ class PairwiseForm final : public Form<D> {
                  std::vector<double>& omega) const;
   void reflect_mirrors(const std::vector<Vec<D>>& x, std::vector<Vec<D>>& mirror_x) const;
   void build_pairs();  // the step's pairs at work_ (see top)
+  // Marks in scratch_.first_order the particles of the positivity fallback at work_ (rates of
+  // scratch_ at the form's order); returns how many.
+  std::size_t mark_first_order();
+  double pair_dt(double cfl);  // pairwise_stable_dt at work_
 
   Box<D> box_;
   BoundaryKinds<D> boundary_;
   bool has_images_ = false;
   std::vector<Eos> materials_;
   PairwiseOptions options_;
+  double positivity_cfl_ = 0.0;
   FormCounters counters_;
   std::optional<InvalidParticle> last_invalid_;
   std::string last_error_;
