@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 #include <variant>
 
@@ -55,12 +56,6 @@ FaceFlux lagrangian_riemann(const FaceState& l, const Eos& left_eos, const FaceS
   return {l.u + (l.P - floor) / zl, r.u - (r.P - floor) / zr, floor};
 }
 
-namespace {
-
-struct Characteristics {
-  double w0, wp, wm;
-};
-
 Characteristics to_characteristics(const std::array<double, 3>& d, double K, double Z) {
   return {d[2] + K * d[0], d[2] + Z * d[1], d[2] - Z * d[1]};
 }
@@ -70,14 +65,73 @@ std::array<double, 3> from_characteristics(const Characteristics& w, double K, d
   return {(w.w0 - dP) / K, (w.wp - w.wm) / (2.0 * Z), dP};
 }
 
-// The state half a cell from the centre value w along the slope d, towards the high (+1) or low (-1) face.
+std::array<double, 3> characteristic_slope(const FaceState& left, const FaceState& w, const FaceState& right, double K,
+                                           double Z, ConservativeOrder order, Limiter limiter) {
+  if (order == ConservativeOrder::First) return {0.0, 0.0, 0.0};
+  const std::array<double, 3> dm{w.V - left.V, w.u - left.u, w.P - left.P};
+  const std::array<double, 3> dp{right.V - w.V, right.u - w.u, right.P - w.P};
+  const Characteristics a = to_characteristics(dm, K, Z), b = to_characteristics(dp, K, Z);
+  Characteristics c;
+  if (order == ConservativeOrder::BeamWarming) {
+    c = {0.5 * (a.w0 + b.w0), a.wp, b.wm};  // each wave's upwind difference
+  } else {
+    c = {limited_slope(limiter, a.w0, b.w0), limited_slope(limiter, a.wp, b.wp), limited_slope(limiter, a.wm, b.wm)};
+  }
+  return from_characteristics(c, K, Z);
+}
+
 FaceState at_face(const FaceState& w, const std::array<double, 3>& d, double side) {
   return {w.V + 0.5 * side * d[0], w.u + 0.5 * side * d[1], w.P + 0.5 * side * d[2]};
 }
 
-bool valid(const Eos& eos, const FaceState& s) { return is_valid_state(eos, s.P, s.V) && std::isfinite(s.u); }
+bool valid_face_state(const Eos& eos, const FaceState& s) { return is_valid_state(eos, s.P, s.V) && std::isfinite(s.u); }
 
-}  // namespace
+FaceFlux boundary_face_flux(BoundaryKind kind, int side, const FaceState& w, const Eos& eos, double vacuum_pressure) {
+  switch (kind) {
+    case BoundaryKind::Wall: {
+      const FaceState mirror{w.V, -w.u, w.P};
+      return side == 0 ? lagrangian_riemann(mirror, eos, w, eos) : lagrangian_riemann(w, eos, mirror, eos);
+    }
+    case BoundaryKind::FreeSurface: {
+      // The particle expands into the vacuum pressure through a rarefaction (exact front speed
+      // u + 2c/(gamma-1) for a gas into P = 0), or is compressed through an acoustic wave.
+      const double du = w.P > vacuum_pressure ? -rarefaction_velocity_change(eos, w, vacuum_pressure)
+                                              : (w.P - vacuum_pressure) * w.V / sound_speed(eos, w.P, w.V);
+      const double u = side == 0 ? w.u - du : w.u + du;
+      return {u, u, vacuum_pressure};
+    }
+    case BoundaryKind::Outflow:
+    case BoundaryKind::Periodic: return {w.u, w.u, w.P};
+  }
+  return {w.u, w.u, w.P};
+}
+
+void face_fluxes(std::span<const std::int32_t> order, std::span<const FaceState> low, std::span<const FaceState> high,
+                 const std::vector<Eos>& materials, std::span<const std::int32_t> material, bool periodic,
+                 const std::array<BoundaryKind, 2>& boundary, double vacuum_pressure, std::vector<FaceFlux>& face) {
+  const std::size_t n = order.size();
+  auto eos_of = [&](std::size_t i) -> const Eos& { return materials[material[i]]; };
+  face.resize(n + 1);
+  for (std::size_t k = 1; k < n; ++k) {
+    const std::size_t il = order[k - 1], ir = order[k];
+    face[k] = lagrangian_riemann(high[il], eos_of(il), low[ir], eos_of(ir));
+  }
+  const std::size_t first = order[0], last = order[n - 1];
+  if (periodic) {
+    face[0] = face[n] = lagrangian_riemann(high[last], eos_of(last), low[first], eos_of(first));
+  } else {
+    face[0] = boundary_face_flux(boundary[0], 0, low[first], eos_of(first), vacuum_pressure);
+    face[n] = boundary_face_flux(boundary[1], 1, high[last], eos_of(last), vacuum_pressure);
+  }
+}
+
+double smallest_gap_1d(std::vector<double>& x, const Box<1>& box) {
+  std::sort(x.begin(), x.end());
+  double gap = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 1; i < x.size(); ++i) gap = std::min(gap, x[i] - x[i - 1]);
+  if (box.periodic[0] && x.size() > 1) gap = std::min(gap, x.front() + (box.hi[0] - box.lo[0]) - x.back());
+  return gap;
+}
 
 ConservativeCounters conservative_step_1d(Particles<1>& p, const std::vector<Eos>& materials, const Box<1>& box,
                                           const std::array<BoundaryKind, 2>& boundary, double vacuum_pressure,
@@ -103,64 +157,26 @@ ConservativeCounters conservative_step_1d(Particles<1>& p, const std::vector<Eos
       if (!periodic && (k == 0 || k + 1 == n)) continue;
       const std::size_t i = s.order[k], il = s.order[(k + n - 1) % n], ir = s.order[(k + 1) % n];
       const FaceState& w = s.start[i];
-      const std::array<double, 3> dm{w.V - s.start[il].V, w.u - s.start[il].u, w.P - s.start[il].P};
-      const std::array<double, 3> dp{s.start[ir].V - w.V, s.start[ir].u - w.u, s.start[ir].P - w.P};
       const double K = bulk_modulus_K(eos_of(i), w.P, w.V), Z = std::sqrt(K);
-      const Characteristics a = to_characteristics(dm, K, Z), b = to_characteristics(dp, K, Z);
-      Characteristics c;
-      if (q == ConservativeOrder::BeamWarming) {
-        c = {0.5 * (a.w0 + b.w0), a.wp, b.wm};  // each wave's upwind difference
-      } else {
-        c = {limited_slope(limiter, a.w0, b.w0), limited_slope(limiter, a.wp, b.wp), limited_slope(limiter, a.wm, b.wm)};
-      }
-      const std::array<double, 3> d = from_characteristics(c, K, Z);
+      const std::array<double, 3> d = characteristic_slope(s.start[il], w, s.start[ir], K, Z, q, limiter);
       const double f = 0.5 * dt / p.m[i];
       const FaceState pred{w.V + f * d[1], w.u - f * d[2], w.P - f * K * d[1]};
       // A slope that would make a face state invalid is dropped (first order for this particle).
-      if (valid(eos_of(i), pred) && valid(eos_of(i), at_face(pred, d, -1.0)) && valid(eos_of(i), at_face(pred, d, 1.0))) {
+      if (valid_face_state(eos_of(i), pred) && valid_face_state(eos_of(i), at_face(pred, d, -1.0)) &&
+          valid_face_state(eos_of(i), at_face(pred, d, 1.0))) {
         s.slope[i] = d;
         s.predicted[i] = pred;
       }
     }
   };
-  auto face_left_of = [&](std::size_t i) { return at_face(s.predicted[i], s.slope[i], -1.0); };
-  auto face_right_of = [&](std::size_t i) { return at_face(s.predicted[i], s.slope[i], 1.0); };
-  // Face k lies between order[k-1] and order[k]; faces 0 and n are the box ends.
-  auto boundary_face = [&](int side) -> FaceFlux {
-    const std::size_t i = side == 0 ? s.order[0] : s.order[n - 1];
-    const FaceState w = side == 0 ? face_left_of(i) : face_right_of(i);
-    const Eos& eos = eos_of(i);
-    switch (boundary[side]) {
-      case BoundaryKind::Wall: {
-        const FaceState mirror{w.V, -w.u, w.P};
-        return side == 0 ? lagrangian_riemann(mirror, eos, w, eos) : lagrangian_riemann(w, eos, mirror, eos);
-      }
-      case BoundaryKind::FreeSurface: {
-        // The particle expands into the vacuum pressure through a rarefaction (exact front speed
-        // u + 2c/(gamma-1) for a gas into P = 0), or is compressed through an acoustic wave.
-        const double du = w.P > vacuum_pressure ? -rarefaction_velocity_change(eos, w, vacuum_pressure)
-                                                : (w.P - vacuum_pressure) * w.V / sound_speed(eos, w.P, w.V);
-        const double u = side == 0 ? w.u - du : w.u + du;
-        return {u, u, vacuum_pressure};
-      }
-      case BoundaryKind::Outflow:
-      case BoundaryKind::Periodic: return {w.u, w.u, w.P};
-    }
-    return {w.u, w.u, w.P};
-  };
   auto fluxes = [&]() {
-    s.face.resize(n + 1);
-    for (std::size_t k = 1; k < n; ++k) {
-      const std::size_t il = s.order[k - 1], ir = s.order[k];
-      s.face[k] = lagrangian_riemann(face_right_of(il), eos_of(il), face_left_of(ir), eos_of(ir));
+    s.low.resize(n);
+    s.high.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      s.low[i] = at_face(s.predicted[i], s.slope[i], -1.0);
+      s.high[i] = at_face(s.predicted[i], s.slope[i], 1.0);
     }
-    if (periodic) {
-      const std::size_t il = s.order[n - 1], ir = s.order[0];
-      s.face[0] = s.face[n] = lagrangian_riemann(face_right_of(il), eos_of(il), face_left_of(ir), eos_of(ir));
-    } else {
-      s.face[0] = boundary_face(0);
-      s.face[n] = boundary_face(1);
-    }
+    face_fluxes(s.order, s.low, s.high, materials, p.material, periodic, boundary, vacuum_pressure, s.face);
   };
   // Conservative update into s.V/u/P; returns the number of invalid particles.
   auto update = [&]() {
@@ -175,9 +191,10 @@ ConservativeCounters conservative_step_1d(Particles<1>& p, const std::vector<Eos
       const FaceState& w = s.start[i];
       const Eos& eos = eos_of(i);
       const double f = dt / p.m[i];
-      const double E = internal_energy(eos, w.P, w.V) + 0.5 * w.u * w.u - f * (hi.P * hi.u_left - lo.P * lo.u_right);
-      const double V = w.V + f * (hi.u_left - lo.u_right);
-      const double u = w.u - f * (hi.P - lo.P);
+      const CellBalance b = cell_balance(lo, hi);
+      const double E = internal_energy(eos, w.P, w.V) + 0.5 * w.u * w.u + f * b.E;
+      const double V = w.V + f * b.V;
+      const double u = w.u + f * b.u;
       s.V[i] = V;
       s.u[i] = u;
       s.P[i] = pressure_from_internal_energy(eos, E - 0.5 * u * u, V);

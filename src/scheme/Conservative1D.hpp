@@ -31,6 +31,7 @@
 // (transmissive); periodic connects the last particle to the first.
 #include <array>
 #include <cstdint>
+#include <span>
 #include <vector>
 
 #include "eos/Eos.hpp"
@@ -64,10 +65,60 @@ struct ConservativeCounters {
   std::int64_t kept_old_state = 0;          // first order invalid too: those particles unchanged
 };
 
+// The pieces of conservative_step_1d that the semi-discrete form (forms/conservative1d/) shares.
+
+// Characteristic variables of a difference d = (dV, du, dP) at a particle with bulk modulus K
+// (bulk_modulus_K) and Z = sqrt(K): w0 = dP + K dV (entropy wave), w+- = dP +- Z du (waves at +-c).
+struct Characteristics {
+  double w0, wp, wm;
+};
+Characteristics to_characteristics(const std::array<double, 3>& d, double K, double Z);
+std::array<double, 3> from_characteristics(const Characteristics& w, double K, double Z);
+
+// The slope (dV, du, dP per cell) of a particle at state w between its neighbours `left` and
+// `right` along x, in its characteristic variables (K, Z as above): BeamWarming takes each
+// wave's upwind difference (w+ from the left, w- from the right, w0 centred), Limited applies
+// `limiter` to the two one-sided differences, First gives zero.
+std::array<double, 3> characteristic_slope(const FaceState& left, const FaceState& w, const FaceState& right, double K,
+                                           double Z, ConservativeOrder order, Limiter limiter);
+
+// The state half a cell from the centre value w along the slope d, towards the high (side +1)
+// or low (side -1) face.
+FaceState at_face(const FaceState& w, const std::array<double, 3>& d, double side);
+
+// A usable face state: is_valid_state and a finite velocity.
+bool valid_face_state(const Eos& eos, const FaceState& s);
+
+// The flux through a box end (not periodic) of kind `kind`; side 0 is the low end (the particle,
+// face state w, on its right), 1 the high end. vacuum_pressure is the free surface's P*.
+FaceFlux boundary_face_flux(BoundaryKind kind, int side, const FaceState& w, const Eos& eos, double vacuum_pressure);
+
+// The n + 1 face fluxes of n >= 1 particles sorted along x (order[k] the k-th particle): face k
+// lies between order[k-1] and order[k], faces 0 and n are the box ends (the same face in a
+// periodic box). low[i] and high[i] are particle i's states at its low and high face,
+// materials[material[i]] its EOS. `face` is resized.
+void face_fluxes(std::span<const std::int32_t> order, std::span<const FaceState> low, std::span<const FaceState> high,
+                 const std::vector<Eos>& materials, std::span<const std::int32_t> material, bool periodic,
+                 const std::array<BoundaryKind, 2>& boundary, double vacuum_pressure, std::vector<FaceFlux>& face);
+
+// m times the rates of V, u and E = e + u^2/2 of the cell between the faces lo (below) and hi
+// (above): the conservative update of conservative_step_1d is state + dt / m * balance.
+struct CellBalance {
+  double V, u, E;
+};
+inline CellBalance cell_balance(const FaceFlux& lo, const FaceFlux& hi) {
+  return {hi.u_left - lo.u_right, -(hi.P - lo.P), -(hi.P * hi.u_left - lo.P * lo.u_right)};
+}
+
+// The smallest gap between consecutive positions x along the axis, the periodic wrap included
+// (box.periodic[0]); x is sorted in place. Infinite for fewer than two positions without wrap.
+double smallest_gap_1d(std::vector<double>& x, const Box<1>& box);
+
 // Scratch reused between steps.
 struct ConservativeScratch {
   std::vector<std::int32_t> order;  // particle indices sorted by x
   std::vector<FaceState> start, predicted;
+  std::vector<FaceState> low, high;          // each particle's states at its low and high face
   std::vector<std::array<double, 3>> slope;  // dV, du, dP per particle (differences per cell)
   std::vector<FaceFlux> face;                // face k between order[k-1] and order[k]; n + 1 faces
   std::vector<double> V, u, P;

@@ -53,17 +53,15 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     h_[i] = options_.geometry_alpha == 0 ? std::pow(mV, 1.0 / D) : radial_spacing(options_.geometry_alpha, mV, p.x[i][0]);
     h_max = std::max(h_max, h_[i]);
   }
-  if (options_.conservative && D == 1) {
-    // The flux form needs no neighbours or operators: only the smallest gap for the time step.
-    const ScopedSeconds timed(seconds_.neighbors);
-    sorted_x_.resize(p.size());
-    for (std::size_t i = 0; i < p.size(); ++i) sorted_x_[i] = p.x[i][0];
-    std::sort(sorted_x_.begin(), sorted_x_.end());
-    l_min_ = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 1; i < sorted_x_.size(); ++i) l_min_ = std::min(l_min_, sorted_x_[i] - sorted_x_[i - 1]);
-    if (box_.periodic[0] && sorted_x_.size() > 1)
-      l_min_ = std::min(l_min_, sorted_x_.front() + (box_.hi[0] - box_.lo[0]) - sorted_x_.back());
-    return;
+  if constexpr (D == 1) {
+    if (options_.conservative) {
+      // The flux form needs no neighbours or operators: only the smallest gap for the time step.
+      const ScopedSeconds timed(seconds_.neighbors);
+      sorted_x_.resize(p.size());
+      for (std::size_t i = 0; i < p.size(); ++i) sorted_x_[i] = p.x[i][0];
+      l_min_ = smallest_gap_1d(sorted_x_, box_);
+      return;
+    }
   }
   double radius = options_.support * h_max;
   for (int k = 0; k < D; ++k)
