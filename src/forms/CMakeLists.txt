@@ -2,5 +2,6 @@
 # Registry.cpp.
 add_library(lpm_forms STATIC
   Registry.cpp
+  conservative1d/ConservativeForm1D.cpp
   particle/SemiDiscretisation.cpp)
 target_link_libraries(lpm_forms PUBLIC lpm_scheme lpm_neighbors lpm_boundary lpm_wls)

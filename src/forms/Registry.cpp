@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "forms/conservative1d/ConservativeForm1D.hpp"
 #include "forms/particle/SemiDiscretisation.hpp"
 
 namespace lpm {
@@ -18,6 +19,7 @@ std::string form_limitation(const FormOptions& o, int dim) {
   }
   if (o.form == "conservative") {
     if (o.order < 1 || o.order > 3) return "the conservative form's reconstruction order is 1, 2 or 3";
+    if (dim == 1) return {};
     return "the conservative form has no right-hand side yet";
   }
   return "unknown form \"" + o.form + "\"";
@@ -37,6 +39,12 @@ std::unique_ptr<Form<D>> make_form(const FormOptions& o, const Box<D>& box, cons
     m.skin = o.skin;
     m.vacuum_pressure = o.vacuum_pressure;
     return std::make_unique<SemiDiscretisation<D>>(box, boundary, std::move(materials), initial, m);
+  }
+  if constexpr (D == 1) {
+    if (o.form == "conservative") {
+      const ConservativeForm1DOptions c{o.order, o.limited, o.limiter, o.vacuum_pressure};
+      return std::make_unique<ConservativeForm1D>(box, boundary, std::move(materials), initial, c);
+    }
   }
   throw std::invalid_argument("unknown form \"" + o.form + "\"");
 }
