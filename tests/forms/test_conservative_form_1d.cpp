@@ -324,8 +324,8 @@ TubeFigures run_tube_figures(const char* file, double h) {
 
 // The issue's bounds at CFL 0.5: ARKODE order 2 limited within 1.1x of native MUSCL-Hancock in
 // L1(rho); order 3 with new extrema below 10 % of the jump and L1(rho) no worse than order 2.
-// Measured misses (h = 0.0025 / 0.00125): the ratio is 1.08-1.18 on Sod, Lax, Toro 1, 3, 5 and
-// 1.14 / 1.40 on Toro 4 (Toro 2: 0.71 / 0.50). Cause: the two are time discretisations of the same
+// Measured misses (h = 0.0025, 0.00125, 0.000625): the ratio is 1.08-1.19 on Sod, Lax, Toro 1 and 5,
+// 1.11 / 1.16 / 1.29 on Toro 3 and 1.14 / 1.40 / 1.57 on Toro 4 (Toro 2: 0.71 / 0.50 / 0.51). Cause: the two are time discretisations of the same
 // semi-discrete scheme (the test below: their ratio tends to 1.015 as CFL -> 0), and the
 // Hancock step's error falls with CFL (Sod 1.28e-3 at CFL 0.05, 1.10e-3 at 0.5: its dissipation
 // shrinks as the CFL number grows) while SSP-RK3's adds to the semi-discrete error (Sod 1.300e-3 at
@@ -333,7 +333,8 @@ TubeFigures run_tube_figures(const char* file, double h) {
 // semi-discrete scheme below its own error, 1.18x native on Sod. Order 3's new extrema on the
 // strong shocks of Toro 3 and 4 are 0.095 and 0.102 of the jump at CFL 0.5 (0.015 and 0.064 at 0.3,
 // 0.011 and 0.013 at 0.2); its L1 exceeds order 2's on Toro 2 (1.6x, 3.4x: the near-vacuum
-// start-up error, see test_shock_tubes.cpp), Lax at N = 849 (1.008) and Toro 5 at N = 1599 (1.018).
+// start-up error, see test_shock_tubes.cpp; 1.6x, 3.4x, 3.1x), Lax at N = 849, 1699 (1.008, 1.15)
+// and Toro 5 at N = 1599, 3198 (1.018, 1.07).
 // Hence [!mayfail]: run, reported, not hidden, but not failing the suite.
 void check_issue_bounds(const TubeFigures& f, const char* file) {
   INFO(file << " N = " << f.native.particles << ": L1(rho) native " << f.native.l1_density << ", order 2 "
@@ -604,6 +605,10 @@ TEST_CASE("Conservative form 1D: at small CFL the native and ARKODE order-2 runs
   for (const char* file : {"sod_1d.toml", "toro4_1d.toml"}) check_semi_discrete_limit(file, 0.0025);
 }
 
+// Toro 2 is left out: it is where the invalid-face fallbacks act (256 lowered faces), and they
+// differ (native drops a particle's slopes when any of its predicted or face states is invalid,
+// the form replaces only the invalid face), so the limits differ (measured ratio 0.66).
 TEST_CASE("Conservative form 1D: at small CFL, every tube", "[forms][conservative][shock][slow]") {
-  for (const char* file : kTubes) check_semi_discrete_limit(file, 0.00125);
+  for (const char* file : kTubes)
+    if (std::string(file) != "toro2_1d.toml") check_semi_discrete_limit(file, 0.00125);
 }

@@ -31,6 +31,10 @@
 //      the weights alpha_j = d_j (1 + tau5 / (beta_j + eps)), tau5 = |beta_0 - beta_2|), on the
 //      five values along x centred on the particle. Equal masses make the mass coordinate a
 //      uniform grid whose cell index is the order along x, so the uniform-grid formulas apply.
+//      The reconstructed differences are those of V, u and E (the cell averages the state holds),
+//      with P linearised at the particle, dP = P_e (dE - u du) + P_V dV, before the characteristic
+//      map: P_i is not the cell average of P, and reconstructing it would cap the order at 2.
+//      The face's P then comes from its V, u, E through the EOS.
 //      WENO-Z rather than WENO-JS: it keeps the fifth-order weights at critical points (the
 //      pulse's crest), where WENO-JS's weights lose accuracy (Henrick et al. 2005).
 // Non-periodic ends: the first and last particle take their particle state on both faces (order
