@@ -81,6 +81,16 @@ SMOKE = {
 }
 
 
+# Configurations that fail at run time, with the cause found (an expected failure is a row that
+# says so; under --smoke it must still fail, so that a fix is noticed and this entry removed).
+KNOWN_FAILURES = {
+    ("sedov_2d", "DP5 adaptive"):
+        "Dormand-Prince's stages are not convex combinations of Euler steps (a_42 = -56/15): at the CFL "
+        "bound they drive the cold ambient gas (P = 1e-5) to negative pressure, and the steps retried "
+        "smaller grow back to the bound and fail again",
+}
+
+
 def check(lpm, problem, sets):
     """None when lpm accepts the configuration, else its message."""
     command = [str(lpm), "check", str(problem)]
@@ -147,12 +157,17 @@ def main():
                 continue
             run_dir = args.output_dir / "runs" / name / config.replace(" ", "_")
             code, summary, last = run_lpm(args.lpm, path, base + sets, run_dir)
+            known = KNOWN_FAILURES.get((name, config))
             if summary is None or code != 0 or summary.get("status") != "ok":
-                failed = True
+                failed = failed or known is None
                 why = summary.get("failure", summary.get("status")) if summary else last.strip()
-                row["status"] = f"failed (exit {code}): {why}"
+                row["status"] = f"fails (known: {known})" if known else f"failed (exit {code}): {why}"
                 rows.append(row)
                 continue
+            if known and args.smoke:
+                failed = True
+                print(f"integrator_table: {name} {config} no longer fails; remove it from KNOWN_FAILURES",
+                      file=sys.stderr)
             field, error = error_of(summary)
             row.update(status="ok", field=field or "", error=error, steps=summary.get("steps"),
                        rhs=summary.get("rhs_evaluations"), rejected=summary.get("rejected_steps"),

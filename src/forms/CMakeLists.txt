@@ -2,6 +2,7 @@
 # Registry.cpp.
 add_library(lpm_forms STATIC
   Registry.cpp
-  particle/SemiDiscretisation.cpp
-  pairwise/PairwiseForm.cpp)
+  conservative1d/ConservativeForm1D.cpp
+  pairwise/PairwiseForm.cpp
+  particle/SemiDiscretisation.cpp)
 target_link_libraries(lpm_forms PUBLIC lpm_scheme lpm_neighbors lpm_boundary lpm_wls)

@@ -2,6 +2,7 @@
 
 #include <stdexcept>
 
+#include "forms/conservative1d/ConservativeForm1D.hpp"
 #include "forms/pairwise/PairwiseForm.hpp"
 #include "forms/particle/SemiDiscretisation.hpp"
 
@@ -21,8 +22,8 @@ std::string form_limitation(const FormOptions& o, int dim) {
   if (o.form == "conservative") {
     if (o.geometry_alpha != 0) return "the conservative form is planar only";
     if (o.order < 1 || o.order > 3) return "the conservative form's reconstruction order is 1, 2 or 3";
-    if (dim == 1) return "the conservative form has no right-hand side yet";
-    if (o.order == 3) return "the 2D/3D conservative form reconstructs at order 1 or 2 (order 3 is not implemented)";
+    if (dim >= 2 && o.order == 3)
+      return "the 2D/3D conservative form reconstructs at order 1 or 2 (order 3 is 1D only so far)";
     return {};
   }
   return "unknown form \"" + o.form + "\"";
@@ -44,8 +45,11 @@ std::unique_ptr<Form<D>> make_form(const FormOptions& o, const Box<D>& box, cons
     m.geometry_alpha = o.geometry_alpha;
     return std::make_unique<SemiDiscretisation<D>>(box, boundary, std::move(materials), initial, m);
   }
-  if constexpr (D >= 2) {
-    if (o.form == "conservative") {
+  if (o.form == "conservative") {
+    if constexpr (D == 1) {
+      const ConservativeForm1DOptions c{o.order, o.limited, o.limiter, o.vacuum_pressure};
+      return std::make_unique<ConservativeForm1D>(box, boundary, std::move(materials), initial, c);
+    } else {
       PairwiseOptions p;
       p.order = o.order == 1 ? ConservativeOrder::First
                 : o.limited    ? ConservativeOrder::Limited

@@ -532,7 +532,7 @@ TEST_CASE("pairwise form: registry", "[forms][pairwise]") {
     o.order = order;
     CHECK(form_limitation(o, 2).empty());
     CHECK(form_limitation(o, 3).empty());
-    CHECK(form_limitation(o, 1) == "the conservative form has no right-hand side yet");
+    CHECK(form_limitation(o, 1).empty());  // the 1D form (forms/conservative1d)
   }
   o.order = 3;
   CHECK(form_limitation(o, 2).find("order 3") != std::string::npos);
