@@ -56,21 +56,18 @@ FaceFlux lagrangian_riemann(const FaceState& l, const Eos& left_eos, const FaceS
   return {l.u + (l.P - floor) / zl, r.u - (r.P - floor) / zr, floor};
 }
 
-Characteristics to_characteristics(const std::array<double, 3>& d, double K, double Z) {
-  return {d[2] + K * d[0], d[2] + Z * d[1], d[2] - Z * d[1]};
-}
-
-std::array<double, 3> from_characteristics(const Characteristics& w, double K, double Z) {
-  const double dP = 0.5 * (w.wp + w.wm);
-  return {(w.w0 - dP) / K, (w.wp - w.wm) / (2.0 * Z), dP};
-}
-
 std::array<double, 3> characteristic_slope(const FaceState& left, const FaceState& w, const FaceState& right, double K,
                                            double Z, ConservativeOrder order, Limiter limiter) {
   if (order == ConservativeOrder::First) return {0.0, 0.0, 0.0};
   const std::array<double, 3> dm{w.V - left.V, w.u - left.u, w.P - left.P};
   const std::array<double, 3> dp{right.V - w.V, right.u - w.u, right.P - w.P};
-  const Characteristics a = to_characteristics(dm, K, Z), b = to_characteristics(dp, K, Z);
+  return characteristic_slope(dm, dp, K, Z, order, limiter);
+}
+
+std::array<double, 3> characteristic_slope(const std::array<double, 3>& behind, const std::array<double, 3>& ahead,
+                                           double K, double Z, ConservativeOrder order, Limiter limiter) {
+  if (order == ConservativeOrder::First) return {0.0, 0.0, 0.0};
+  const Characteristics a = to_characteristics(behind, K, Z), b = to_characteristics(ahead, K, Z);
   Characteristics c;
   if (order == ConservativeOrder::BeamWarming) {
     c = {0.5 * (a.w0 + b.w0), a.wp, b.wm};  // each wave's upwind difference

@@ -37,6 +37,7 @@
 #include "eos/Eos.hpp"
 #include "geometry/Box.hpp"
 #include "particles/Particles.hpp"
+#include "scheme/Characteristics.hpp"
 #include "scheme/Upwind.hpp"
 
 namespace lpm {
@@ -67,20 +68,16 @@ struct ConservativeCounters {
 
 // The pieces of conservative_step_1d that the semi-discrete form (forms/conservative1d/) shares.
 
-// Characteristic variables of a difference d = (dV, du, dP) at a particle with bulk modulus K
-// (bulk_modulus_K) and Z = sqrt(K): w0 = dP + K dV (entropy wave), w+- = dP +- Z du (waves at +-c).
-struct Characteristics {
-  double w0, wp, wm;
-};
-Characteristics to_characteristics(const std::array<double, 3>& d, double K, double Z);
-std::array<double, 3> from_characteristics(const Characteristics& w, double K, double Z);
-
 // The slope (dV, du, dP per cell) of a particle at state w between its neighbours `left` and
 // `right` along x, in its characteristic variables (K, Z as above): BeamWarming takes each
 // wave's upwind difference (w+ from the left, w- from the right, w0 centred), Limited applies
 // `limiter` to the two one-sided differences, First gives zero.
 std::array<double, 3> characteristic_slope(const FaceState& left, const FaceState& w, const FaceState& right, double K,
                                            double Z, ConservativeOrder order, Limiter limiter);
+// The same from the two one-sided differences (dV, du, dP), `behind` (towards lower x, or away
+// from the face) and `ahead` (towards the face), in the characteristic variables of scheme/Characteristics.hpp.
+std::array<double, 3> characteristic_slope(const std::array<double, 3>& behind, const std::array<double, 3>& ahead,
+                                           double K, double Z, ConservativeOrder order, Limiter limiter);
 
 // The state half a cell from the centre value w along the slope d, towards the high (side +1)
 // or low (side -1) face.

@@ -132,19 +132,7 @@ class Faces {
                                      reflect(j, s_.grad_P[i]).dot(d)};
     std::array<double, 3> behind;
     for (int k = 0; k < 3; ++k) behind[k] = 2.0 * grad[k] - ahead[k];
-    const double K = s_.K[i], Z = s_.Z[i];
-    auto characteristics = [&](const std::array<double, 3>& v) {
-      return std::array<double, 3>{v[2] + K * v[0], v[2] + Z * v[1], v[2] - Z * v[1]};
-    };
-    const std::array<double, 3> lo = characteristics(behind), hi = characteristics(ahead);
-    std::array<double, 3> c;
-    if (q == ConservativeOrder::BeamWarming) {
-      c = {0.5 * (lo[0] + hi[0]), lo[1], hi[2]};  // each wave's upwind difference
-    } else {
-      for (int k = 0; k < 3; ++k) c[k] = limited_slope(o_.limiter, lo[k], hi[k]);
-    }
-    const double dP = 0.5 * (c[1] + c[2]);
-    const FaceState f{w.V + 0.5 * (c[0] - dP) / K, w.u + 0.5 * (c[1] - c[2]) / (2.0 * Z), w.P + 0.5 * dP};
+    const FaceState f = at_face(w, characteristic_slope(behind, ahead, s_.K[i], s_.Z[i], q, o_.limiter), 1.0);
     return valid(*a.eos, f) ? f : w;
   }
 

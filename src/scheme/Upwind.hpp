@@ -17,6 +17,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "scheme/Characteristics.hpp"
+
 namespace lpm {
 
 // One-sided and centred derivatives of one field along the sweep axis at one particle.
@@ -75,18 +77,17 @@ inline SweepState upwind_rate(const SweepState& s, const SweepMaterial& m, const
   const double a = std::sqrt(m.K);
   const double c = s.V * a;
   // First-order upwind characteristic rates.
-  double wp_t = -c * (a * du.left + dP.left);     // w+ = a u + P, speed +c
-  double wm_t = c * (-a * du.right + dP.right);   // w- = -a u + P, speed -c
+  double wp_t = -c * plus_wave(du.left, dP.left, a);    // w+ = a u + P, speed +c
+  double wm_t = c * minus_wave(du.right, dP.right, a);  // w- = -a u + P, speed -c
   if (terms != SecondOrderTerms::None) {
     const double half_dt_c2 = 0.5 * dt * c * c;
-    wp_t += half_dt_c2 * (a * du.left2 + dP.left2);
-    wm_t += half_dt_c2 * (-a * du.right2 + dP.right2);
+    wp_t += half_dt_c2 * plus_wave(du.left2, dP.left2, a);
+    wm_t += half_dt_c2 * minus_wave(du.right2, dP.right2, a);
   }
-  SweepState r;
-  r.u = (wp_t - wm_t) / (2.0 * a);
-  r.P = 0.5 * (wp_t + wm_t);
-  r.V = volume == VolumeUpdate::Mass ? mass_volume_rate(s, du, dP, dt, terms != SecondOrderTerms::None)
-                                     : -r.P / m.K;  // w0 = V + P/K is carried unchanged at speed 0
+  // w0 = P + K V is carried unchanged at speed 0 (its rate is zero).
+  const std::array<double, 3> d = from_characteristics({0.0, wp_t, wm_t}, m.K, a);
+  SweepState r{volume == VolumeUpdate::Mass ? mass_volume_rate(s, du, dP, dt, terms != SecondOrderTerms::None) : d[0],
+               d[1], d[2]};
   if (terms == SecondOrderTerms::Full) add_state_dependence_terms(r, s, m, du, dP, dV, dt);
   return r;
 }
@@ -165,18 +166,16 @@ inline SweepState limited_rate(const SweepState& s, const SweepMaterial& m, cons
                                 xx_down};
   };
   // w+ = a u + P moves right: upwind side is the left.
-  const CharacteristicSlopes wp = slopes(a * u2.left + P2.left, a * u2.left2 + P2.left2, a * u2.right + P2.right,
-                                         a * u2.right2 + P2.right2);
+  const CharacteristicSlopes wp = slopes(plus_wave(u2.left, P2.left, a), plus_wave(u2.left2, P2.left2, a),
+                                         plus_wave(u2.right, P2.right, a), plus_wave(u2.right2, P2.right2, a));
   // w- = -a u + P moves left: upwind side is the right; first derivatives change sign in the
   // mirrored frame x -> -x, second derivatives do not.
-  const CharacteristicSlopes wm = slopes(-(-a * u2.right + P2.right), -a * u2.right2 + P2.right2,
-                                         -(-a * u2.left + P2.left), -a * u2.left2 + P2.left2);
+  const CharacteristicSlopes wm = slopes(-minus_wave(u2.right, P2.right, a), minus_wave(u2.right2, P2.right2, a),
+                                         -minus_wave(u2.left, P2.left, a), minus_wave(u2.left2, P2.left2, a));
   const double wp_t = limited_characteristic_rate(lim, wp, c, nu);
   const double wm_t = limited_characteristic_rate(lim, wm, c, nu);
-  SweepState r;
-  r.u = (wp_t - wm_t) / (2.0 * a);
-  r.P = 0.5 * (wp_t + wm_t);
-  r.V = volume == VolumeUpdate::Mass ? mass_volume_rate(s, u2, P2, dt, true) : -r.P / m.K;
+  const std::array<double, 3> d = from_characteristics({0.0, wp_t, wm_t}, m.K, a);
+  SweepState r{volume == VolumeUpdate::Mass ? mass_volume_rate(s, u2, P2, dt, true) : d[0], d[1], d[2]};
   add_state_dependence_terms(r, s, m, u2, P2, dV, dt);
   return r;
 }

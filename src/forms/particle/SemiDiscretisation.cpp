@@ -10,6 +10,7 @@
 #include "geometry/Threads.hpp"
 #include "forms/particle/Limiter.hpp"
 #include "scheme/RadialSource.hpp"
+#include "scheme/Characteristics.hpp"
 #include "scheme/Upwind.hpp"
 
 namespace lpm {
@@ -343,12 +344,12 @@ int SemiDiscretisation<D>::rhs(double /*t*/, std::span<const double> y, std::spa
           const auto& curv = options_.spatial_order == 2 ? high_[k] : curvature_[k];
           const double u_xx_l = apply(curv[0], dxx, i, u), P_xx_l = apply(curv[0], dxx, i, P);
           const double u_xx_r = apply(curv[1], dxx, i, u), P_xx_r = apply(curv[1], dxx, i, P);
-          const double curv_l = a * u_xx_l + P_xx_l, curv_r = a * u_xx_r + P_xx_r;      // of w+
-          const double mcurv_l = -a * u_xx_l + P_xx_l, mcurv_r = -a * u_xx_r + P_xx_r;  // of w-
-          const double up_p = a * apply(first_[k][0], dx, i, u) + apply(first_[k][0], dx, i, P);
-          const double up_m = -a * apply(first_[k][1], dx, i, u) + apply(first_[k][1], dx, i, P);
-          const double high_p = a * du.left + dP.left;     // w+ = a u + P from its upwind (left) side
-          const double high_m = -a * du.right + dP.right;  // w- = -a u + P from its upwind (right) side
+          const double curv_l = plus_wave(u_xx_l, P_xx_l, a), curv_r = plus_wave(u_xx_r, P_xx_r, a);
+          const double mcurv_l = minus_wave(u_xx_l, P_xx_l, a), mcurv_r = minus_wave(u_xx_r, P_xx_r, a);
+          const double up_p = plus_wave(apply(first_[k][0], dx, i, u), apply(first_[k][0], dx, i, P), a);
+          const double up_m = minus_wave(apply(first_[k][1], dx, i, u), apply(first_[k][1], dx, i, P), a);
+          const double high_p = plus_wave(du.left, dP.left, a);     // w+ = a u + P from its upwind (left) side
+          const double high_m = minus_wave(du.right, dP.right, a);  // w- = -a u + P from its upwind (right) side
           const double wp_x = limited_upwind_derivative(high_p, up_p, curv_l, curv_r);
           const double wm_x = limited_upwind_derivative(high_m, up_m, mcurv_r, mcurv_l);
           // upwind_rate sees the left derivatives only through a u_l + P_l (w+) and the right ones
