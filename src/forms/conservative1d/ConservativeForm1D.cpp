@@ -1,5 +1,7 @@
 #include "forms/conservative1d/ConservativeForm1D.hpp"
 
+#include "forms/StateCheck.hpp"
+
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -124,8 +126,8 @@ std::size_t ConservativeForm1D::load(std::span<const double> y) {
     const double P = pressure_from_internal_energy(eos_of(i), y[3 * n + i] - 0.5 * u * u, V);
     state_[i] = {V, u, P};
     E_[i] = y[3 * n + i];
-    if (is_valid_state(eos_of(i), P, V) && std::isfinite(u) && std::isfinite(x)) continue;
-    if (bad++ == 0) last_invalid_ = InvalidParticle{i, id_[i], P, V, std::abs(u), {x, 0.0, 0.0}};
+    if (admissible_particle(eos_of(i), P, V, {&x, 1}, {&u, 1})) continue;
+    if (bad++ == 0) last_invalid_ = invalid_particle(i, id_[i], P, V, {&x, 1}, {&u, 1});
   }
   return bad;
 }

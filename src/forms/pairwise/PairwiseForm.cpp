@@ -1,5 +1,7 @@
 #include "forms/pairwise/PairwiseForm.hpp"
 
+#include "forms/StateCheck.hpp"
+
 #include <algorithm>
 #include <climits>
 #include <cmath>
@@ -130,13 +132,10 @@ std::size_t PairwiseForm<D>::load(std::span<const double> y) {
   load_into(y, work_, scratch_.mirror_x, omega_);
   std::size_t bad = 0;
   for (std::size_t i = 0; i < particle_count(); ++i) {
-    if (is_valid_state(materials_[material_[i]], work_.P[i], work_.V[i]) && work_.x[i].allFinite() &&
-        work_.u[i].allFinite())
-      continue;
+    const std::span<const double> x(work_.x[i].data(), D), u(work_.u[i].data(), D);
+    if (admissible_particle(materials_[material_[i]], work_.P[i], work_.V[i], x, u)) continue;
     if (bad++ == 0) {
-      InvalidParticle first{i, id_[i], work_.P[i], work_.V[i], work_.u[i].norm(), {}};
-      for (int k = 0; k < D; ++k) first.x[k] = work_.x[i][k];
-      last_invalid_ = first;
+      last_invalid_ = invalid_particle(i, id_[i], work_.P[i], work_.V[i], x, u);
     }
   }
   return bad;

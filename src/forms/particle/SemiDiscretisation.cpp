@@ -8,6 +8,7 @@
 #include <string>
 
 #include "geometry/Threads.hpp"
+#include "forms/StateCheck.hpp"
 #include "forms/particle/Limiter.hpp"
 #include "scheme/RadialSource.hpp"
 #include "scheme/Characteristics.hpp"
@@ -113,18 +114,9 @@ std::size_t SemiDiscretisation<D>::count_invalid(std::span<const double> y) {
   const double* P = V + n;
   std::size_t bad = 0;
   for (std::size_t i = 0; i < n; ++i) {
-    bool ok = is_valid_state(materials_[material_[i]], P[i], V[i]);
-    double speed2 = 0.0;
-    for (int k = 0; k < D; ++k) {
-      ok = ok && std::isfinite(x[i * D + k]) && std::isfinite(u[i * D + k]);
-      speed2 += u[i * D + k] * u[i * D + k];
-    }
-    if (ok) continue;
-    if (bad++ == 0) {
-      InvalidParticle first{i, id_[i], P[i], V[i], std::sqrt(speed2), {}};
-      for (int k = 0; k < D; ++k) first.x[k] = x[i * D + k];
-      last_invalid_ = first;
-    }
+    const std::span<const double> xi(x + i * D, D), ui(u + i * D, D);
+    if (admissible_particle(materials_[material_[i]], P[i], V[i], xi, ui)) continue;
+    if (bad++ == 0) last_invalid_ = invalid_particle(i, id_[i], P[i], V[i], xi, ui);
   }
   return bad;
 }
