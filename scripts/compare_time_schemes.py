@@ -11,9 +11,9 @@ values of the command line first and the configuration's after them. --particles
 particles.spacing = L/N (L the domain length along x); --time T sets time.end_time and the output
 time to T. The error is FIELD NORM of the final state against the problem's reference.
 
---configs default runs: native upwind and native beam_warming_limited; ARKODE (scheme.method =
-upwind) with every explicit table `lpm info` lists at the problem's fixed CFL (time.cfl), spatial
-order 2 and 3; and adaptive ARKODE runs (DORMAND_PRINCE_7_4_5 and BOGACKI_SHAMPINE_4_2_3, order 3,
+--configs default runs: native upwind and native beam_warming_limited; ARKODE on the problem's
+form (scheme.method = upwind) with every explicit table `lpm info` lists at the problem's fixed
+CFL (time.cfl), spatial order 2 (limited in the conservative form) and 3; and adaptive ARKODE runs (DORMAND_PRINCE_7_4_5 and BOGACKI_SHAMPINE_4_2_3, order 3,
 rtol 1e-3 .. 1e-7, steps capped by the CFL bound). --configs FILE reads one configuration a line:
 a name, then KEY=VALUE overrides, e.g.
     erk_ssp3_o3  time.integrator=arkode scheme.method=upwind scheme.order=3 time.table=SSP_RK3
@@ -88,13 +88,17 @@ def arkode_tables(lpm):
     raise RuntimeError(f"`{lpm} info` (exit {result.returncode}) lists no \"arkode tables:\"")
 
 
-def default_configs(tables):
+def default_configs(tables, form="particle"):
+    """The default study of a problem in `form` (scheme.form): the particle form's ARKODE runs use
+    unlimited WLS derivatives of orders 2 and 3; the conservative form's use the limited order-2
+    reconstruction and the WENO order-3 one (unlimited order 2 oscillates at shocks)."""
     arkode = ["time.integrator=arkode", "scheme.method=upwind", "time.stepper=erk"]
     configs = [Config(f"native_{m}", ["time.integrator=native", f"scheme.method={m}"], f"native {m}")
                for m in ("upwind", "beam_warming_limited")]
     for order in (2, 3):
-        configs += [Config(f"erk_o{order}_{t}", arkode + [f"scheme.order={order}", f"time.table={t}"],
-                           f"ARKODE fixed CFL, order {order}") for t in tables]
+        limit = ["scheme.limited=true"] if form == "conservative" and order == 2 else []
+        configs += [Config(f"erk_o{order}_{t}", arkode + [f"scheme.order={order}", f"time.table={t}"] + limit,
+                           f"ARKODE fixed CFL, order {order}{' limited' if limit else ''}") for t in tables]
     for table in ADAPTIVE_TABLES:
         if table in tables:
             configs += [Config(f"erk_o3_{table}_rtol{rtol:.0e}",
@@ -491,7 +495,12 @@ def main(argv=None):
         return 2
     problem, length, name, end_time = prepared
     try:
-        configs = default_configs(arkode_tables(args.lpm)) if args.configs == "default" else read_configs(args.configs)
+        form = problem.get("scheme", {}).get("form", "particle")
+        for item in args.set or []:
+            if item.startswith("scheme.form="):
+                form = item.split("=", 1)[1].strip('"')
+        configs = (default_configs(arkode_tables(args.lpm), form) if args.configs == "default"
+                   else read_configs(args.configs))
     except (OSError, ValueError, RuntimeError) as error:
         print(f"compare_time_schemes: {error}", file=sys.stderr)
         return 2

@@ -14,10 +14,10 @@ compare_time_schemes.py (one `NAME KEY=VALUE ...` a line in --configs FILE); --c
 native upwind, native beam_warming_limited, ARKODE SSP_RK3 with spatial order 2 limited, and ARKODE
 SSP_RK3 with spatial order 3 (unlimited).
 
-Each configuration is first checked with `lpm check`. One that lpm rejects because of scheme.form
-(ARKODE integrates the particle form only; shock tubes ask for form = "conservative") is run with
-scheme.form = particle added, and says so in its note; one still rejected is skipped: its rows
-have status "skipped (...)" and no error. Both are listed before the table.
+Each configuration is first checked with `lpm check`; one that lpm rejects (e.g. order 3 in the
+2D/3D conservative form) is skipped: its rows have status "skipped (...)" with lpm's reason and no
+error, listed before the table. ARKODE configurations integrate the problem's own form
+(scheme.form: the particle form or the conservative one), as `--set time.integrator=arkode` does.
 
 Errors: FIELD NORM of the final state. --reference auto (default) uses compare_time_schemes'
 shared 1D grid reference when the problem's reference is a grid, else each run's own (exact
@@ -56,7 +56,6 @@ CSV_COLUMNS = ("resolution", "spacing", "config", "family", "particles", "status
                "loop_seconds", "wall_seconds", "steps", "rhs_evaluations", "rejected_steps", "integrator", "stepper",
                "table", "mode", "spatial_order", "pareto_time", "pareto_rhs", "reference", "note", "run_dir", "sets")
 # (key named in lpm check's message, override that may make the configuration valid)
-ADAPTATIONS = (("scheme.form", "scheme.form=particle"),)
 DEFAULT_RADIAL_PARTICLES = 1600
 MESSAGE_CHARS = 160  # of lpm check's message in a skipped row (the lists of valid values are long)
 
@@ -69,14 +68,6 @@ def default_configs():
         cts.Config("erk_o2_limited_SSP_RK3", arkode + ["scheme.order=2", "scheme.limited=true"]),
         cts.Config("erk_o3_SSP_RK3", arkode + ["scheme.order=3"]),
     ]
-
-
-def adaptation(message, sets):
-    """The override ADAPTATIONS offers for an `lpm check` error message, unless sets has it; else None."""
-    for key, fix in ADAPTATIONS:
-        if key in message and fix not in sets:
-            return fix
-    return None
 
 
 def three_levels(errors):
@@ -122,20 +113,14 @@ def lpm_check(lpm, problem, sets):
 
 
 def checked_configs(lpm, problem, sets, configs):
-    """[(name, config or None, note or None)]: each configuration as lpm accepts it (possibly
-    adapted), or None with the reason it is skipped."""
+    """[(name, config or None, note or None)]: each configuration lpm accepts, or None with the
+    reason lpm gives for refusing it (it is then skipped)."""
     out = []
     for config in configs:
         code, message = lpm_check(lpm, problem, sets + config.sets)
         if code == 0:
             out.append((config.name, config, None))
             continue
-        fix = adaptation(message, config.sets)
-        if fix is not None:
-            adapted = cts.Config(config.name, config.sets + [fix], config.family)
-            if lpm_check(lpm, problem, sets + adapted.sets)[0] == 0:
-                out.append((config.name, adapted, f"adapted: {fix} (lpm check: {message})"))
-                continue
         out.append((config.name, None, f"skipped (lpm check: {message})"))
     return out
 

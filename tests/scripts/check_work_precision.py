@@ -40,10 +40,6 @@ def units(scripts):
     check(wp.three_levels([None]) == [], "no levels without errors")
     texts = [cts.level_text(v) for v in (5 * 10.0**-6, 1.4e-3, 20.0)]
     check(texts == ["5e-06", "1.4e-03", "2e+01"], f"level texts {texts}")
-    message = 'sod_1d.toml:26:8: scheme.form: time.integrator = "arkode" integrates ... the particle form only'
-    check(wp.adaptation(message, ["time.integrator=arkode"]) == "scheme.form=particle", "form adaptation")
-    check(wp.adaptation(message, ["scheme.form=particle"]) is None, "no adaptation twice")
-    check(wp.adaptation("time.table: unknown table", []) is None, "no adaptation for other keys")
 
     # Both fronts of a hand-made set: by loop seconds, (1e-3, 0.5 s) beats the first three rows;
     # by RHS evaluations the 300-evaluation row is dominated, the 40-evaluation row leads.
