@@ -3,11 +3,13 @@
 
   plot_dt.py DIR [DIR ...] -o PNG [--title TEXT]
 
-Each DIR is an `lpm run` output directory with dt_history.csv (t, dt, failed_attempts: one row per
-accepted step, t its start, failed_attempts the rejected attempts before it) and summary.json.
-Draws dt against t (log y), one line per run, labelled with the directory name and the run's
-stepper, table, mode and spatial order from summary.json; steps with failed_attempts > 0 are red
-crosses. A directory without a readable dt_history.csv (e.g. a native run) is reported and
+Each DIR is an `lpm run` output directory with dt_history.csv (t, dt, failed_attempts,
+stability_limited: one row per accepted step, t its start, failed_attempts the rejected attempts
+before it, stability_limited 1 when the CFL bound set its size) and summary.json. Draws dt against
+t (log y), one line per run, labelled with the directory name and the run's stepper, table, mode
+and spatial order from summary.json; steps with failed_attempts > 0 are red crosses, steps whose
+size the stability bound set are small dots in the run's colour (the rest were set by the error
+controller; older files without the column draw no dots). A directory without a readable dt_history.csv (e.g. a native run) is reported and
 skipped: the plot holds the others and the exit code is 1 (also when no run could be drawn, then
 without a PNG). Bad arguments exit with 2.
 """
@@ -26,7 +28,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 
 def read_dt_history(run_dir):
-    """(t, dt, failed_attempts) arrays; raises OSError or ValueError."""
+    """(t, dt, failed_attempts, stability_limited) arrays (the last None for files without the
+    column); raises OSError or ValueError."""
     path = run_dir / "dt_history.csv"
     with open(path) as f:
         header = f.readline().strip().split(",")
@@ -35,7 +38,8 @@ def read_dt_history(run_dir):
     data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
     if data.shape[0] == 0:
         raise ValueError(f"{path}: no steps")
-    return data[:, 0], data[:, 1], data[:, 2].astype(int)
+    limited = data[:, 3].astype(bool) if len(header) > 3 and header[3] == "stability_limited" else None
+    return data[:, 0], data[:, 1], data[:, 2].astype(int), limited
 
 
 def run_label(run_dir):
@@ -54,13 +58,16 @@ def run_label(run_dir):
 
 
 def plot(runs, path, title):
-    """runs: [(label, t, dt, failed_attempts)]."""
+    """runs: [(label, t, dt, failed_attempts, stability_limited or None)]."""
     fig, ax = plt.subplots(figsize=(9, 5))
     failed_labelled = False
-    for k, (label, t, dt, failed) in enumerate(runs):
+    for k, (label, t, dt, failed, limited) in enumerate(runs):
         # Each dt holds from its step's start t to t + dt.
         ax.semilogy(np.append(t, t[-1] + dt[-1]), np.append(dt, dt[-1]), drawstyle="steps-post", color=f"C{k % 10}",
                     lw=1, label=f"{label}: {len(t)} steps, {failed.sum()} rejected")
+        if limited is not None and limited.any():
+            ax.semilogy(t[limited], dt[limited], ".", color=f"C{k % 10}", ms=3,
+                        label=f"{label}: {int(limited.sum())} steps at the stability bound")
         bad = failed > 0
         if bad.any():
             ax.semilogy(t[bad], dt[bad], "x", color="red", ms=7,
@@ -88,12 +95,12 @@ def main(argv=None):
     runs, skipped = [], 0
     for run_dir in args.runs:
         try:
-            t, dt, failed = read_dt_history(run_dir)
+            t, dt, failed, limited = read_dt_history(run_dir)
         except (OSError, ValueError) as error:
             print(f"plot_dt: skipping {run_dir}: {error}", file=sys.stderr)
             skipped += 1
             continue
-        runs.append((run_label(run_dir), t, dt, failed))
+        runs.append((run_label(run_dir), t, dt, failed, limited))
     if not runs:
         print("plot_dt: no run to plot", file=sys.stderr)
         return 1

@@ -486,8 +486,9 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   a["neighbor_list_builds"] = mc.list_builds;
   a["neighbor_rebuilds_in_rhs"] = mc.rebuilds_in_rhs;
   tot.extra["arkode"] = a;
-  std::string history = "t,dt,failed_attempts\n";
-  for (const DtRecord& h : st.history) history += fmt::format("{:.17g},{:.17g},{}\n", h.t, h.dt, h.failed_attempts);
+  std::string history = "t,dt,failed_attempts,stability_limited\n";
+  for (const DtRecord& h : st.history)
+    history += fmt::format("{:.17g},{:.17g},{},{}\n", h.t, h.dt, h.failed_attempts, h.stability_limited ? 1 : 0);
   write_file_atomically(out.dir() / "dt_history.csv", history);
   return tot;
 }

@@ -332,8 +332,9 @@ struct ArkodeIntegrator::Impl {
     // 6.4.1 keeps a reached stop time, so it is set anew for every call.
     if (const int flag = calls->set_stop_time(mem, tout); flag < 0) return call_failure(flag, "SetStopTime");
 
-    long attempts_before = 0;
+    long attempts_before = 0, exp_steps_before = 0;
     calls->get_num_step_attempts(mem, &attempts_before);
+    if (mode == StepMode::adaptive) calls->get_num_exp_steps(mem, &exp_steps_before);
     int recoveries = 0;  // since the integration last passed the latest failure time
     double failure_horizon = t;
     double dt_requested = 0.0;
@@ -385,10 +386,20 @@ struct ArkodeIntegrator::Impl {
       accepted_y = state;
       long attempts = 0;
       calls->get_num_step_attempts(mem, &attempts);
-      if (options.record_history) stats.history.push_back({t, dt, static_cast<int>(attempts - attempts_before - 1)});
+      bool limited = false;  // by the stability bound
+      if (mode == StepMode::adaptive) {
+        long exp_steps = 0;
+        calls->get_num_exp_steps(mem, &exp_steps);
+        limited = exp_steps > exp_steps_before;
+        exp_steps_before = exp_steps;
+      } else {
+        limited = mode == StepMode::cfl && !retrying && dt == dt_requested;
+      }
+      if (options.record_history)
+        stats.history.push_back({t, dt, static_cast<int>(attempts - attempts_before - 1), limited});
       attempts_before = attempts;
       ++accepted;
-      if (mode == StepMode::cfl && !retrying && dt == dt_requested) ++cfl_limited;
+      if (mode == StepMode::cfl && limited) ++cfl_limited;
       if (restore_fixed) {
         if (const int f = calls->set_fixed_step(mem, *options.fixed_dt); f < 0) return call_failure(f, "SetFixedStep");
         restore_fixed = false;

@@ -62,6 +62,7 @@ struct DtRecord {
   double t;             // start of the accepted step
   double dt;            // its size
   int failed_attempts;  // attempts rejected before it (error test or recoverable f failure)
+  bool stability_limited;  // its size was set by stable_dt (the CFL bound), not by accuracy
 };
 
 struct ArkodeStats {

@@ -206,6 +206,10 @@ TEST_CASE("the stability bound caps every adaptive step, the first one included"
     for (const auto& step : stats.history) CHECK(step.dt <= bound(step.t) * (1 + 1e-12));
     CHECK(stats.stability_limited_steps > stats.steps / 2);
     CHECK(stats.steps == static_cast<long>(stats.history.size()));
+    // The per-step flags of the history are ARKODE's count of steps its stability bound limited.
+    long flagged = 0;
+    for (const auto& step : stats.history) flagged += step.stability_limited;
+    CHECK(flagged == stats.stability_limited_steps);
 
     // cfl_fixed: every step is the bound at its start, except the last one that lands on t_end.
     o.cfl_fixed = true;
@@ -215,6 +219,9 @@ TEST_CASE("the stability bound caps every adaptive step, the first one included"
     for (std::size_t i = 0; i + 1 < h.size(); ++i) CHECK(h[i].dt == bound(h[i].t));
     CHECK(h.back().dt <= bound(h.back().t));
     CHECK(cfl.stats().stability_limited_steps >= static_cast<long>(h.size()) - 1);
+    long cfl_flagged = 0;
+    for (const auto& step : h) cfl_flagged += step.stability_limited;
+    CHECK(cfl_flagged == cfl.stats().stability_limited_steps);
     CHECK(max_error(y, t_end) < 1e-9);  // DP5 at dt <= 0.03: ~1e-11
   }
 }
