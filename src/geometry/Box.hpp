@@ -2,7 +2,9 @@
 // The computational box: extent and which axes are periodic. Periodic axes use the
 // minimum-image convention, so neighbour radii must stay below half the box length.
 #include <array>
+#include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include "geometry/Vec.hpp"
 
@@ -43,6 +45,15 @@ struct Box {
       }
     }
     return x;
+  }
+
+  // The largest neighbour radius the searches accept: 0.499 of the shortest periodic length (so
+  // that a pair is never seen through two images), infinite without periodic axes.
+  double largest_search_radius() const {
+    double limit = std::numeric_limits<double>::infinity();
+    for (int k = 0; k < D; ++k)
+      if (periodic[k]) limit = std::min(limit, 0.499 * (hi[k] - lo[k]));
+    return limit;
   }
 };
 

@@ -63,9 +63,7 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
       return;
     }
   }
-  double radius = options_.support * h_max;
-  for (int k = 0; k < D; ++k)
-    if (box_.periodic[k]) radius = std::min(radius, 0.499 * (box_.hi[k] - box_.lo[k]));
+  const double radius = std::min(options_.support * h_max, box_.largest_search_radius());
   if (has_images_) {
     const ScopedSeconds timed(seconds_.images);
     if (options_.conservative) {

@@ -157,9 +157,7 @@ void PairwiseForm<D>::build_pairs() {
     h_[i] = std::pow(mV, 1.0 / D);
     h_max = std::max(h_max, h_[i]);
   }
-  double radius = options_.support * h_max;
-  for (int k = 0; k < D; ++k)
-    if (box_.periodic[k]) radius = std::min(radius, 0.499 * (box_.hi[k] - box_.lo[k]));
+  const double radius = std::min(options_.support * h_max, box_.largest_search_radius());
   {
     const ScopedSeconds timed(seconds_.images);
     if (has_images_) {

@@ -136,15 +136,7 @@ double SemiDiscretisation<D>::desired_radius() const {
     h_max = std::max(h_max, options_.geometry_alpha == 0 ? std::pow(mV, 1.0 / D)
                                                           : radial_spacing(options_.geometry_alpha, mV, work_.x[i][0]));
   }
-  return std::min(options_.support * h_max, periodic_limit());
-}
-
-template <int D>
-double SemiDiscretisation<D>::periodic_limit() const {
-  double limit = std::numeric_limits<double>::infinity();
-  for (int k = 0; k < D; ++k)
-    if (box_.periodic[k]) limit = std::min(limit, 0.499 * (box_.hi[k] - box_.lo[k]));
-  return limit;
+  return std::min(options_.support * h_max, box_.largest_search_radius());
 }
 
 template <int D>
@@ -174,7 +166,7 @@ void SemiDiscretisation<D>::build_list() {
   const ScopedSeconds timed(seconds_.neighbors);
   radius_ = desired_radius();
   // The stencils need r; a short periodic axis takes its room out of the skin.
-  skin_length_ = std::min(options_.skin * radius_, periodic_limit() - radius_);
+  skin_length_ = std::min(options_.skin * radius_, box_.largest_search_radius() - radius_);
   const std::span<const Vec<D>> x(work_.x);
   search_used_ = search_.find(x, x, box_, radius_ + skin_length_, options_.search, true, verlet_);
   built_at_ = work_.x;

@@ -131,7 +131,6 @@ class SemiDiscretisation final : public Form<D> {
   std::size_t check_and_load(std::span<const double> y);
   void load(std::span<const double> y, Particles<D>& p) const;  // x (wrapped), u, V, P of y into p (sized)
   double desired_radius() const;  // support * h_max at the loaded state, capped (see top)
-  double periodic_limit() const;  // 0.499 of the shortest periodic length (infinite if none)
   double max_displacement() const;
   bool skin_exceeded(double fraction) const;  // relative displacement > fraction * skin length
   void build_list();
