@@ -48,6 +48,7 @@ FormOptions conservative_options(const ProblemSpec& spec) {
   o.vacuum_pressure = spec.vacuum_pressure;
   o.kernel_volumes = spec.scheme.volume_update == "kernel";
   o.shear_dissipation = spec.scheme.shear_dissipation;
+  o.positivity_cfl = spec.time.cfl;  // as app/Run.cpp sets it
   return o;
 }
 
@@ -254,7 +255,9 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 // A 2D problem to its end time through the form with ARKODE at the native run's fixed CFL
 // (every step stable_dt of its start, as the native loop), L1(rho) against its reference. `clean`:
 // no state along the way is invalid (no retried step).
-double arkode_l1(const ProblemSpec& spec, const std::string& table, bool clean, double& seconds) {
+// lowered: if given, the form's lowered_particles (the positivity fallback's count).
+double arkode_l1(const ProblemSpec& spec, const std::string& table, bool clean, double& seconds,
+                 std::int64_t* lowered = nullptr) {
   const auto t0 = std::chrono::steady_clock::now();
   Scene<2> scene = build_scene<2>(spec);
   const auto form = make_form<2>(conservative_options(spec), scene.box, scene.boundary, scene.materials, scene.particles);
@@ -284,6 +287,7 @@ double arkode_l1(const ProblemSpec& spec, const std::string& table, bool clean, 
   CHECK(form->counters().list_builds == integrator.stats().steps + 2);
   Particles<2> p;
   form->unpack(y, p);
+  if (lowered) *lowered = form->counters().lowered_particles;
   seconds = seconds_since(t0);
   std::printf("  %s: %ld steps, %ld rhs evaluations, %ld steps retried smaller, %lld invalid rhs returns\n",
               table.c_str(), integrator.stats().steps, integrator.stats().rhs_evaluations,
@@ -556,17 +560,34 @@ TEST_CASE("pairwise form: ARKODE SSP_RK2 and SSP_RK3 on Sod 2D match the native 
   arkode_against_native(problem("sod_2d.toml", {"particles.spacing=0.01"}), "Sod 2D, h = 0.01", true);
 }
 
-// Kernel volumes through ARKODE: Sedov to t = 0.1 (3600 particles), at first order. At second
-// order the blast's first steps have invalid stage states: the native step lowers those stages
-// to first order (8 particle stages here) and goes on, while ARKODE's retries at a quarter of the
-// CFL step fail again on the next full CFL step: it gives up at t = 0.0026 after 10 reductions
-// (h = 0.04, SSP_RK2, CFL 0.5; the refused stage at t = 0.0032, 8 invalid particles). rhs has no
-// dt-dependent fallback, so the second-order form needs other steps there (not measured).
+// Kernel volumes through ARKODE: Sedov to t = 0.1 (3600 particles), at first order.
 TEST_CASE("pairwise form: ARKODE on Sedov 2D (kernel volumes, order 1) matches the native stepper",
           "[forms][pairwise]") {
   arkode_against_native(problem("sedov_2d.toml", {"particles.spacing=0.04", "time.end_time=0.1", "output.times=[0.1]",
                                                   "scheme.method=upwind"}),
                         "Sedov 2D, order 1, h = 0.04, t = 0.1", true);
+}
+
+// At second order the blast's first steps have invalid stage states: the native step lowers
+// those stages to first order (8 particle stages here). Without the positivity fallback of the
+// rates ARKODE's retries at a quarter of the CFL step failed again on the next full CFL step and
+// it gave up at t = 0.0026 (h = 0.04, SSP_RK2, CFL 0.5). With it: no retry, no invalid state, and
+// the error of the native stepper (measured to t = 1: L1(rho) 0.2095 against 0.2114; 8 particles
+// lowered).
+TEST_CASE("pairwise form: ARKODE on Sedov 2D at order 2 runs through the positivity fallback", "[forms][pairwise]") {
+  const ProblemSpec spec =
+      problem("sedov_2d.toml", {"particles.spacing=0.04", "time.end_time=0.1", "output.times=[0.1]"});
+  REQUIRE(spec.scheme.method == "beam_warming_limited");
+  double t_native = 0.0, t_rk3 = 0.0;
+  long steps = 0;
+  std::int64_t lowered = 0;
+  const double native = native_l1(spec, false, t_native, steps);
+  const double rk3 = arkode_l1(spec, "SSP_RK3", true, t_rk3, &lowered);
+  std::printf("Sedov 2D, order 2, h = 0.04, t = 0.1: L1(rho) native %.4e, ARKODE SSP_RK3 %.4e, %lld particles lowered\n",
+              native, rk3, static_cast<long long>(lowered));
+  CHECK(lowered > 0);  // the fallback acted (else this test does not test it)
+  CHECK(rk3 < 1.2 * native);
+  CHECK(rk3 > native / 1.2);
 }
 
 TEST_CASE("pairwise form: ARKODE on Sod 2D at h = 0.005", "[forms][pairwise][slow]") {
