@@ -21,6 +21,7 @@ NativeStepper<D>::NativeStepper(const Box<D>& box, const BoundaryKinds<D>& bound
     throw std::invalid_argument("radial geometry needs D = 1, alpha 1 or 2, a non-periodic box and lo >= 0");
   if (options_.conservative && options_.geometry_alpha != 0)
     throw std::invalid_argument("the conservative form is planar only");
+  scheme_ = !options_.conservative ? Scheme::Sweeps : D == 1 ? Scheme::Cells1D : Scheme::Pairs;
 }
 
 template <int D>
@@ -53,52 +54,65 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
     h_[i] = options_.geometry_alpha == 0 ? std::pow(mV, 1.0 / D) : radial_spacing(options_.geometry_alpha, mV, p.x[i][0]);
     h_max = std::max(h_max, h_[i]);
   }
-  if constexpr (D == 1) {
-    if (options_.conservative) {
-      // The flux form needs no neighbours or operators: only the smallest gap for the time step.
-      const ScopedSeconds timed(seconds_.neighbors);
-      sorted_x_.resize(p.size());
-      for (std::size_t i = 0; i < p.size(); ++i) sorted_x_[i] = p.x[i][0];
-      l_min_ = smallest_gap_1d(sorted_x_, box_);
-      return;
-    }
+  switch (scheme_) {
+    case Scheme::Sweeps: prepare_sweeps(p, h_max); break;
+    case Scheme::Cells1D: prepare_cells_1d(p); break;
+    case Scheme::Pairs: prepare_pairs(p, h_max); break;
   }
+}
+
+// The flux form in 1D needs no neighbours or operators: only the smallest gap for the time step.
+template <int D>
+void NativeStepper<D>::prepare_cells_1d(const Particles<D>& p) {
+  const ScopedSeconds timed(seconds_.neighbors);
+  sorted_x_.resize(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) sorted_x_[i] = p.x[i][0];
+  if constexpr (D == 1) l_min_ = smallest_gap_1d(sorted_x_, box_);
+}
+
+// The pairwise flux form takes the wall mirrors and the surface particles, not ghosts or outflow
+// images: it closes outflow and free sides itself (scheme/PairwiseFlux.hpp). It uses pairs within
+// support (h_i + h_j) / 2 only: each particle and mirror within its own support * h (so the pairs
+// within support * max(h_i, h_j)). Its time step comes from these pairs (stable_dt), not from l_min.
+template <int D>
+void NativeStepper<D>::prepare_pairs(const Particles<D>& p, double h_max) {
   const double radius = std::min(options_.support * h_max, box_.largest_search_radius());
   if (has_images_) {
     const ScopedSeconds timed(seconds_.images);
-    if (options_.conservative) {
-      // The pairwise flux form takes the wall mirrors and the surface particles, not ghosts or
-      // outflow images: it closes outflow and free sides itself (scheme/PairwiseFlux.hpp).
-      pairwise_images<D>(p, box_, boundary_, radius, images_);
-    } else {
-      build_images<D>(p, box_, boundary_, radius, images_);
-    }
+    pairwise_images<D>(p, box_, boundary_, radius, images_);
+    source_positions<D>(p.x, images_, sources_);
+  } else {
+    sources_.assign(p.x.begin(), p.x.end());
+  }
+  counters_.boundary_images = static_cast<std::int64_t>(images_.size());
+  const ScopedSeconds timed(seconds_.neighbors);
+  pairwise_candidates<D>(std::span<const Vec<D>>(sources_), p.size(), images_, h_, options_.support, radius, box_,
+                         search_, radii_, neighbors_);
+  search_used_ = SearchMethod::KdTree;
+}
+
+template <int D>
+void NativeStepper<D>::prepare_sweeps(const Particles<D>& p, double h_max) {
+  const double radius = std::min(options_.support * h_max, box_.largest_search_radius());
+  if (has_images_) {
+    const ScopedSeconds timed(seconds_.images);
+    build_images<D>(p, box_, boundary_, radius, images_);
     source_positions<D>(p.x, images_, sources_);
   } else {
     sources_.assign(p.x.begin(), p.x.end());
   }
   counters_.boundary_images = static_cast<std::int64_t>(images_.size());
   const std::span<const Vec<D>> x(sources_);
-  {
-    const ScopedSeconds timed(seconds_.neighbors);
-    if (options_.conservative) {
-      // The flux form uses pairs within support (h_i + h_j) / 2 only: each particle and mirror
-      // within its own support * h (so the pairs within support * max(h_i, h_j)). Its time step
-      // comes from these pairs (stable_dt), not from l_min.
-      pairwise_candidates<D>(x, p.size(), images_, h_, options_.support, radius, box_, search_, radii_, neighbors_);
-      search_used_ = SearchMethod::KdTree;
-      return;
-    }
-    search_used_ = search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
-    double l_min = std::numeric_limits<double>::infinity();
-    const std::int64_t n = static_cast<std::int64_t>(p.size());
+  const ScopedSeconds timed(seconds_.neighbors);
+  search_used_ = search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);
+  double l_min = std::numeric_limits<double>::infinity();
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for reduction(min : l_min) schedule(static) if (n >= kMinParallelParticles)
-    for (std::int64_t i = 0; i < n; ++i) {
-      const auto nb = neighbors_.of(i);
-      if (!nb.empty()) l_min = std::min(l_min, box_.displacement(p.x[i], x[nb[0]]).norm());
-    }
-    l_min_ = l_min;
+  for (std::int64_t i = 0; i < n; ++i) {
+    const auto nb = neighbors_.of(i);
+    if (!nb.empty()) l_min = std::min(l_min, box_.displacement(p.x[i], x[nb[0]]).norm());
   }
+  l_min_ = l_min;
 }
 
 // The operators of the sweeps, built once dt is known. In 2D/3D the operators of axis a are
@@ -180,12 +194,12 @@ void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
 
 template <int D>
 bool NativeStepper<D>::builds_second_order_operators() const {
-  return !options_.conservative && spatial_order(options_.method) >= 2;
+  return scheme_ == Scheme::Sweeps && spatial_order(options_.method) >= 2;
 }
 
 template <int D>
 double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
-  if (D > 1 && options_.conservative)
+  if (scheme_ == Scheme::Pairs)
     return pairwise_stable_dt<D>(p, materials_, box_, images_, sources_, neighbors_, h_, options_.kernel_volumes, cfl);
   double s_max = 0.0;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
@@ -218,33 +232,53 @@ void NativeStepper<D>::radial_source(Particles<D>& p, double dt) {
 template <int D>
 void NativeStepper<D>::step(Particles<D>& p, double dt) {
   const ScopedSeconds timed(seconds_.update);
+  switch (scheme_) {
+    case Scheme::Sweeps: step_sweeps(p, dt); break;
+    case Scheme::Cells1D: step_cells_1d(p, dt); break;
+    case Scheme::Pairs: step_pairs(p, dt); break;
+  }
+  ++counters_.steps;
+}
+
+namespace {
+
+ConservativeOrder conservative_order(SchemeMethod method) {
+  return method == SchemeMethod::Upwind               ? ConservativeOrder::First
+         : method == SchemeMethod::BeamWarmingLimited ? ConservativeOrder::Limited
+                                                      : ConservativeOrder::BeamWarming;
+}
+
+}  // namespace
+
+// MUSCL-Hancock in the mass coordinate (scheme/Conservative1D.hpp).
+template <int D>
+void NativeStepper<D>::step_cells_1d(Particles<D>& p, double dt) {
   if constexpr (D == 1) {
-    if (options_.conservative) {
-      const ConservativeOrder order = options_.method == SchemeMethod::Upwind ? ConservativeOrder::First
-                                      : options_.method == SchemeMethod::BeamWarmingLimited ? ConservativeOrder::Limited
-                                                                                             : ConservativeOrder::BeamWarming;
-      const ConservativeCounters c = conservative_step_1d(p, materials_, box_, boundary_[0], options_.vacuum_pressure,
-                                                          dt, order, options_.limiter, conservative_scratch_);
-      counters_.lowered_to_first_order += c.lowered_to_first_order;
-      counters_.kept_old_state += c.kept_old_state;
-      ++counters_.sweeps;
-      ++counters_.steps;
-      return;
-    }
-  } else if (options_.conservative) {
-    const ConservativeOrder order = options_.method == SchemeMethod::Upwind ? ConservativeOrder::First
-                                    : options_.method == SchemeMethod::BeamWarmingLimited ? ConservativeOrder::Limited
-                                                                                           : ConservativeOrder::BeamWarming;
-    const PairwiseOptions o{order,          options_.limiter,        options_.support,
-                            options_.vacuum_pressure, options_.kernel_volumes, options_.shear_dissipation};
-    const ConservativeCounters c = pairwise_flux_step<D>(p, materials_, box_, boundary_, images_, o, neighbors_, h_, dt,
-                                                         pairwise_scratch_);
+    const ConservativeCounters c = conservative_step_1d(p, materials_, box_, boundary_[0], options_.vacuum_pressure, dt,
+                                                        conservative_order(options_.method), options_.limiter,
+                                                        conservative_scratch_);
     counters_.lowered_to_first_order += c.lowered_to_first_order;
     counters_.kept_old_state += c.kept_old_state;
-    counters_.sweeps += order == ConservativeOrder::First ? 1 : 2;
-    ++counters_.steps;
-    return;
+    ++counters_.sweeps;
   }
+}
+
+// SSP-RK2 on the pairwise fluxes (scheme/PairwiseFlux.hpp).
+template <int D>
+void NativeStepper<D>::step_pairs(Particles<D>& p, double dt) {
+  const ConservativeOrder order = conservative_order(options_.method);
+  const PairwiseOptions o{order,          options_.limiter,        options_.support,
+                          options_.vacuum_pressure, options_.kernel_volumes, options_.shear_dissipation};
+  const ConservativeCounters c =
+      pairwise_flux_step<D>(p, materials_, box_, boundary_, images_, o, neighbors_, h_, dt, pairwise_scratch_);
+  counters_.lowered_to_first_order += c.lowered_to_first_order;
+  counters_.kept_old_state += c.kept_old_state;
+  counters_.sweeps += order == ConservativeOrder::First ? 1 : 2;
+}
+
+// Strang-split Beam-Warming sweeps (scheme/Sweep.hpp), positions by the trapezoid rule.
+template <int D>
+void NativeStepper<D>::step_sweeps(Particles<D>& p, double dt) {
   double operator_seconds = seconds_.operators;  // timed as operators, not as the update
   build_operators(p, dt);
   operator_seconds = seconds_.operators - operator_seconds;
@@ -284,7 +318,6 @@ void NativeStepper<D>::step(Particles<D>& p, double dt) {
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t i = 0; i < n; ++i) p.x[i] = box_.wrap(p.x[i] + 0.5 * dt * (u_old_[i] + p.u[i]));
   if (radial) radial_source(p, 0.5 * dt);
-  ++counters_.steps;
 }
 
 template class NativeStepper<1>;

@@ -78,6 +78,15 @@ class NativeStepper {
   const BoundaryImages<D>& images() const { return images_; }
 
  private:
+  // The form's native time scheme, chosen once: Beam-Warming sweeps (particle form),
+  // MUSCL-Hancock cells (1D conservative form), SSP-RK2 pairwise fluxes (2D/3D conservative form).
+  enum class Scheme { Sweeps, Cells1D, Pairs };
+  void prepare_sweeps(const Particles<D>& p, double h_max);
+  void prepare_cells_1d(const Particles<D>& p);
+  void prepare_pairs(const Particles<D>& p, double h_max);
+  void step_sweeps(Particles<D>& p, double dt);
+  void step_cells_1d(Particles<D>& p, double dt);
+  void step_pairs(Particles<D>& p, double dt);
   void extend_fields(const Particles<D>& p, int axis);
   void build_operators(const Particles<D>& p, double dt);
   void radial_source(Particles<D>& p, double dt);
@@ -87,6 +96,7 @@ class NativeStepper {
   bool has_images_ = false;
   std::vector<Eos> materials_;
   NativeOptions options_;
+  Scheme scheme_ = Scheme::Sweeps;
   StepCounters counters_;
   ComponentSeconds seconds_;
   std::optional<SearchMethod> search_used_;
