@@ -40,6 +40,7 @@ void print_info() {
   };
   fmt::print("\n");
   list("schemes:", lpm::scheme_method_names());
+  list("forms:", lpm::form_names());
   list("limiters:", lpm::limiter_names());
   list("integrators:", lpm::integrator_names());
   list("arkode steppers:", lpm::arkode_stepper_names());

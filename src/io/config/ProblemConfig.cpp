@@ -372,7 +372,7 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
                  "How V advances: the paper's characteristic (isentropic) form, or mass conservation V_t = V u_x; "
                  "conservative form in 2D/3D: kernel takes V from the kernel sums of the positions instead of "
                  "the volume fluxes (the other values keep the fluxes).");
-  p.scheme.form = sch.choice("form", {"particle", "conservative"}, "particle",
+  p.scheme.form = sch.choice("form", form_names(), "particle",
                              "particle: the LP scheme of METHOD.md (WLS derivatives, sweeps); conservative (planar): "
                              "flux form between consecutive particles (1D) or neighbouring pairs (2D, 3D), for shocks.");
   if (p.scheme.form == "conservative") {
