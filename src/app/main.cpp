@@ -70,6 +70,8 @@ void print_info() {
 int main(int argc, char** argv) {
   CLI::App app{"lpm: second-order upwind Lagrangian particle method for compressible flow"};
   app.require_subcommand(1);
+  // `lpm --version`: the code version and the git revision it was built from; exit 0.
+  app.set_version_flag("--version", lpm::code_version() + " (" + lpm::git_revision() + ")");
   std::string problem, output;
   std::vector<std::string> overrides;
 

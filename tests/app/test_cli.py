@@ -124,6 +124,11 @@ with tempfile.TemporaryDirectory() as tmp:
     r = run("info")
     check(r.returncode == 0 and "beam_warming" in r.stdout and "gaussian_pulse_1d" in r.stdout
           and "sundials" in r.stdout, "info lists schemes, problems, libraries")
+    check("forms:" in r.stdout and "conservative" in r.stdout, "info lists the forms")
+    r = run("--version")
+    version = json.load(open(os.path.join(out, "summary.json"))).get("code_version")
+    check(r.returncode == 0 and r.stdout.strip() and (version is None or r.stdout.startswith(version)),
+          f"--version prints the code version and exits 0 (got {r.returncode}: {r.stdout!r})")
 
     # Every problem shipped validates.
     for f in sorted(os.listdir(os.path.join(root, "problems"))):

@@ -110,4 +110,10 @@ TEST_CASE("--set overrides keys with type checking", "[config]") {
   CHECK(error_of(kValid, {"fluid.0.eos.gamma=0.5"}) == "--set fluid.0.eos.gamma=0.5: fluid.0.eos.gamma: must be > 1, got 0.5");
   CHECK(error_of(kValid, {"fluid.3.name=x"}).find("index 3 out of range") != std::string::npos);
   CHECK(error_of(kValid, {"nonsense"}).find("expected section.key=value") != std::string::npos);
+  // An integer literal a double does not hold exactly (2^53 + 1) is a number like any other (it
+  // was "bad optional access", exit 1, naming no key): the nearest double, 2^53.
+  const ProblemSpec big = read_problem_text("p.toml", kValid, {"fluid.0.initial.pressure=9007199254740993"});
+  CHECK(big.fluids[0].initial.state.pressure == 9007199254740992.0);
+  CHECK(read_problem_text("p.toml", kValid, {"output.interval=9007199254740993", "time.end_time=1e16"}).output.times[0] ==
+        9007199254740992.0);
 }

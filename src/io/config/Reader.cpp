@@ -10,6 +10,14 @@
 namespace lpm {
 namespace {
 
+// A number node's value as a double. toml++'s value<double>() refuses integers that a double does
+// not hold exactly (above 2^53), which left an empty optional; such a literal is taken as the
+// nearest double, as a floating-point literal would be.
+double number_value(const toml::node& n) {
+  if (const auto* i = n.as_integer()) return static_cast<double>(i->get());
+  return n.as_floating_point()->get();
+}
+
 std::vector<std::string> split_path(const std::string& path) {
   std::vector<std::string> parts;
   std::string cur;
@@ -191,7 +199,7 @@ std::optional<double> Section::optional_number(const std::string& key, const std
   const toml::node* n = get(key);
   if (!n) return std::nullopt;
   if (!n->is_number()) fail(key, fmt::format("expected a number, got {} {}", type_name(*n), node_text(*n)));
-  const double v = n->value<double>().value();
+  const double v = number_value(*n);
   if (!std::isfinite(v)) fail(key, "must be finite");
   r_->record(key_path(key), node_text(*n), doc, false);
   return v;
@@ -269,11 +277,11 @@ std::optional<std::vector<double>> Section::optional_numbers(const std::string& 
   if (!n) return std::nullopt;
   std::vector<double> out;
   if (n->is_number()) {
-    out.push_back(n->value<double>().value());  // a scalar is an array of one (1D convenience)
+    out.push_back(number_value(*n));  // a scalar is an array of one (1D convenience)
   } else if (auto* a = n->as_array()) {
     for (const auto& e : *a) {
       if (!e.is_number()) fail(key, fmt::format("expected an array of numbers, found {} {}", type_name(e), node_text(e)));
-      out.push_back(e.value<double>().value());
+      out.push_back(number_value(e));
     }
   } else {
     fail(key, fmt::format("expected an array of numbers, got {} {}", type_name(*n), node_text(*n)));
