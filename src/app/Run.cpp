@@ -23,6 +23,23 @@
 namespace lpm {
 namespace {
 
+// The set-up of a validated problem (its scene, its reference): a failure there comes from the
+// problem's values (a lattice spacing that underflows, a Riemann problem without a star state),
+// so it is bad input (ConfigError, exit 2) naming the file, not an internal error. Allocation
+// failures stay what they are.
+template <class F>
+auto set_up_or_bad_input(const ProblemSpec& spec, F&& f) -> decltype(f()) {
+  try {
+    return f();
+  } catch (const ConfigError&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    throw ConfigError(fmt::format("{}: the problem cannot be set up: {}", spec.path, e.what()));
+  }
+}
+
 using Clock = std::chrono::steady_clock;
 
 double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
@@ -496,8 +513,9 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
 template <int D>
 int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   const auto t_start = Clock::now();
-  Scene<D> scene = build_scene<D>(spec);
-  make_reference<D>(spec, 0.0);  // a reference the problem cannot have is bad input: fail before any output
+  // A scene or a reference the problem cannot have is bad input: fail before any output.
+  Scene<D> scene = set_up_or_bad_input(spec, [&] { return build_scene<D>(spec); });
+  set_up_or_bad_input(spec, [&] { return make_reference<D>(spec, 0.0); });
   Particles<D>& p = scene.particles;
   const std::size_t n = p.size();
   if (n == 0) throw ConfigError(fmt::format("{}: the fluid objects contain no particles", spec.path));
@@ -642,11 +660,13 @@ NativeOptions native_options(const ProblemSpec& spec) {
 }
 
 void validate_run(const ProblemSpec& spec) {
-  switch (spec.dimension) {
-    case 1: build_scene<1>(spec), make_reference<1>(spec, 0.0); return;
-    case 2: build_scene<2>(spec), make_reference<2>(spec, 0.0); return;
-    default: build_scene<3>(spec), make_reference<3>(spec, 0.0); return;
-  }
+  set_up_or_bad_input(spec, [&] {
+    switch (spec.dimension) {
+      case 1: build_scene<1>(spec), make_reference<1>(spec, 0.0); return 0;
+      case 2: build_scene<2>(spec), make_reference<2>(spec, 0.0); return 0;
+      default: build_scene<3>(spec), make_reference<3>(spec, 0.0); return 0;
+    }
+  });
 }
 
 void write_reference_csv(const ProblemSpec& spec, double t, int points, const std::filesystem::path& file) {

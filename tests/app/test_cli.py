@@ -125,6 +125,25 @@ with tempfile.TemporaryDirectory() as tmp:
     check(r.returncode == 0 and "beam_warming" in r.stdout and "gaussian_pulse_1d" in r.stdout
           and "sundials" in r.stdout, "info lists schemes, problems, libraries")
     check("forms:" in r.stdout and "conservative" in r.stdout, "info lists the forms")
+    # Hostile input (issue 18): every case exits 2 with a message, writes nothing, never hangs.
+    sod = os.path.join(root, "problems", "sod_1d.toml")
+    for sets, expect in [(["fluid.0.initial.right.density=1e308"], "cannot be set up"),
+                         (["fluid.0.initial.left.velocity=1e300"], "cannot be set up"),
+                         (['problem.name="../escape"'], "not a plain name"),
+                         (["time.cfl=0.5\ntime.end_time=3"], "must be one line")]:
+        args = [a for s_ in sets for a in ("--set", s_)]
+        r = run("check", sod, *args)
+        check(r.returncode == 2 and expect in r.stderr, f"check {sets}: exit 2 with '{expect}' (got {r.returncode}: {r.stderr})")
+        bad_out = os.path.join(tmp, "bad_run")
+        r = run("run", sod, "--output", bad_out, *args)
+        check(r.returncode == 2 and not os.path.exists(bad_out), f"run {sets}: exit 2, nothing written")
+    fifo = os.path.join(tmp, "problem.fifo")
+    os.mkfifo(fifo)
+    r = subprocess.run([lpm, "check", fifo], capture_output=True, text=True, timeout=20)
+    check(r.returncode == 2 and "not a regular file" in r.stderr, f"a FIFO is refused, not read (got {r.returncode})")
+    r = subprocess.run([lpm, "check", "/dev/zero"], capture_output=True, text=True, timeout=20)
+    check(r.returncode == 2 and "not a regular file" in r.stderr, f"/dev/zero is refused (got {r.returncode})")
+
     r = run("--version")
     version = json.load(open(os.path.join(out, "summary.json"))).get("code_version")
     check(r.returncode == 0 and r.stdout.strip() and (version is None or r.stdout.startswith(version)),

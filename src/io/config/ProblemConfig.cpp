@@ -7,7 +7,9 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <limits>
 #include <numbers>
@@ -247,6 +249,11 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
 
   const Section prob = root.required_table("problem");
   p.name = prob.string("name", "Problem name; default output directory is output/<name>.");
+  // The name becomes a directory name: no path separators, no "." or "..", nothing unprintable.
+  prob.require(!p.name.empty() && p.name != "." && p.name != ".." &&
+                   std::all_of(p.name.begin(), p.name.end(),
+                               [](unsigned char c) { return std::isalnum(c) || c == '_' || c == '-' || c == '.'; }),
+               "name", fmt::format("\"{}\" is not a plain name (letters, digits, '_', '-', '.')", p.name));
   const long dimension = prob.integer("dimension", "Spatial dimension: 1, 2 or 3.");
   prob.require(dimension >= 1 && dimension <= 3, "dimension", fmt::format("must be 1, 2 or 3, got {}", dimension));
   p.dimension = static_cast<int>(dimension);
@@ -516,6 +523,16 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
 }
 
 ProblemSpec read_problem(const std::string& path, const std::vector<std::string>& overrides) {
+  // A problem file is a regular file of reasonable size: a FIFO would block the read and a
+  // device such as /dev/zero would never end it.
+  constexpr std::uintmax_t max_bytes = 16u << 20;
+  std::error_code ec;
+  const auto status = std::filesystem::status(path, ec);
+  if (ec || !std::filesystem::exists(status)) throw ConfigError(fmt::format("{}: cannot open problem file", path));
+  if (!std::filesystem::is_regular_file(status))
+    throw ConfigError(fmt::format("{}: not a regular file (a problem file is a TOML text file)", path));
+  if (std::filesystem::file_size(path, ec) > max_bytes || ec)
+    throw ConfigError(fmt::format("{}: larger than {} MiB: not a problem file", path, max_bytes >> 20));
   std::ifstream in(path, std::ios::binary);
   if (!in) throw ConfigError(fmt::format("{}: cannot open problem file", path));
   std::ostringstream ss;

@@ -100,6 +100,9 @@ ConfigReader::ConfigReader(std::string file_path, std::string text, const std::v
     const auto eq = ov.find('=');
     if (eq == std::string::npos || eq == 0)
       throw ConfigError(fmt::format("--set {}: expected section.key=value", ov));
+    // One value per --set: TOML would take a second line as more keys (and its text was dropped).
+    if (ov.find_first_of("\n\r") != std::string::npos)
+      throw ConfigError(fmt::format("--set {}: a value must be one line", ov.substr(0, eq)));
     const std::string path = ov.substr(0, eq);
     const std::string value = ov.substr(eq + 1);
     toml::table parsed;
