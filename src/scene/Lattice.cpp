@@ -1,5 +1,7 @@
 #include "scene/Lattice.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -16,6 +18,15 @@ namespace {
 constexpr std::array<std::string_view, 5> kLatticeNames = {"uniform", "square", "hexagonal", "cubic", "hcp"};
 
 bool odd(long i) { return (i & 1L) != 0; }
+
+// A particle of a run takes 1-7 KiB (docs/performance.md); a lattice candidate is counted at 512
+// bytes against the machine's physical memory, so that a lattice refused here could not have run.
+constexpr double kBytesPerCandidate = 512.0;
+double max_lattice_candidates() {
+  const long pages = sysconf(_SC_PHYS_PAGES), page = sysconf(_SC_PAGE_SIZE);
+  const double bytes = pages > 0 && page > 0 ? static_cast<double>(pages) * static_cast<double>(page) : 16e9;
+  return bytes / kBytesPerCandidate;
+}
 
 // Row pitch along each axis and the in-row shift of staggered rows and layers. Row j of a
 // hexagonal lattice is shifted by h/2 when j is odd; an hcp B layer (odd l) is the A layer moved
@@ -98,6 +109,15 @@ std::vector<Vec<D>> lattice_points(LatticeKind kind, double spacing, const Shape
 
   // Rows centred in the bounding box, then shifted; the index range covers the box with a margin
   // of two rows for the stagger (at most one pitch) and the rounding of the offset.
+  // The candidate rows are counted before any is generated: a spacing far below the shape's size
+  // (1e-300, or a light side's equal-mass spacing) would otherwise allocate until memory runs out.
+  double candidates = 1.0;
+  for (int k = 0; k < D; ++k) candidates *= (bb.hi[k] - bb.lo[k]) / f.pitch[k] + 5.0;
+  if (!(candidates <= max_lattice_candidates()))
+    throw std::invalid_argument(fmt::format(
+        "the lattice at spacing {} would have about {:.3g} candidate points, more than this machine's memory holds "
+        "({:.3g}, at {} bytes each): raise particles.spacing",
+        spacing, candidates, max_lattice_candidates(), kBytesPerCandidate));
   Vec<D> base;
   std::array<long, D> first{}, last{};
   for (int k = 0; k < D; ++k) {

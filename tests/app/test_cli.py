@@ -130,7 +130,8 @@ with tempfile.TemporaryDirectory() as tmp:
     for sets, expect in [(["fluid.0.initial.right.density=1e308"], "cannot be set up"),
                          (["fluid.0.initial.left.velocity=1e300"], "cannot be set up"),
                          (['problem.name="../escape"'], "not a plain name"),
-                         (["time.cfl=0.5\ntime.end_time=3"], "must be one line")]:
+                         (["time.cfl=0.5\ntime.end_time=3"], "must be one line"),
+                         (["particles.spacing=1e-300"], "raise particles.spacing")]:
         args = [a for s_ in sets for a in ("--set", s_)]
         r = run("check", sod, *args)
         check(r.returncode == 2 and expect in r.stderr, f"check {sets}: exit 2 with '{expect}' (got {r.returncode}: {r.stderr})")
