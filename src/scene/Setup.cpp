@@ -130,6 +130,16 @@ Scene<D> build_scene(const ProblemSpec& spec) {
     scene.box.periodic[k] = spec.boundary[k][0] == BoundaryKind::Periodic;
   }
   scene.spacing = spec.particles.spacing;
+  for (int k = 0; k < D; ++k)
+    if (!(spec.particles.spacing < scene.box.hi[k] - scene.box.lo[k]))
+      throw ConfigError(fmt::format("{}: particles.spacing: {} is not below the domain's size {} along axis {}", spec.path,
+                                    spec.particles.spacing, scene.box.hi[k] - scene.box.lo[k], k));
+  // Positions, wraps and the reference grid are taken relative to the domain: a domain of more
+  // than 1e9 spacings (an edge at -1e308) leaves them no precision (the pulse's step collapsed).
+  for (int k = 0; k < D; ++k)
+    if (!((scene.box.hi[k] - scene.box.lo[k]) / spec.particles.spacing <= 1e9))
+      throw ConfigError(fmt::format("{}: domain: {} long along axis {}, more than 1e9 particle spacings", spec.path,
+                                    scene.box.hi[k] - scene.box.lo[k], k));
   for (std::size_t f = 0; f < spec.fluids.size(); ++f) {
     const FluidSpec& fs = spec.fluids[f];
     const LatticeKind lattice = lattice_kind_from_name(fs.lattice).value();
@@ -187,6 +197,27 @@ Scene<D> build_scene(const ProblemSpec& spec) {
       if (in.kind == "sedov") deposit_blast_energy<D>(scene.particles, first, in, eos, spec.path, f);
     }
   }
+  // Every fluid object lies in the domain (within half a spacing of its non-periodic sides: a
+  // lattice row may sit on a wall) and gets more than one particle: a fluid outside the domain ran
+  // with particles beyond the walls, a spacing larger than the domain with one or two particles.
+  std::vector<std::size_t> count(spec.fluids.size(), 0);
+  for (std::size_t i = 0; i < scene.particles.size(); ++i) {
+    const int f = scene.particles.material[i];
+    ++count[f];
+    for (int k = 0; k < D; ++k) {
+      if (scene.box.periodic[k]) continue;
+      const double x = scene.particles.x[i][k], slack = 0.5 * spec.particles.spacing;
+      if (!(x >= scene.box.lo[k] - slack && x <= scene.box.hi[k] + slack))
+        throw ConfigError(fmt::format("{}: fluid.{}.geometry: reaches outside the domain (a particle at x[{}] = {}, "
+                                      "the domain is [{}, {}] there)",
+                                      spec.path, f, k, x, scene.box.lo[k], scene.box.hi[k]));
+    }
+  }
+  for (std::size_t f = 0; f < count.size(); ++f)
+    if (count[f] < 2)
+      throw ConfigError(fmt::format("{}: fluid.{}: {} particle(s) at particles.spacing = {}: the spacing must be well "
+                                    "below the object's size",
+                                    spec.path, f, count[f], spec.particles.spacing));
   for (std::size_t i = 0; i < scene.particles.size(); ++i) {
     const int f = scene.particles.material[i];
     const Eos& eos = scene.materials[f];

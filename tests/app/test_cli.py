@@ -131,13 +131,19 @@ with tempfile.TemporaryDirectory() as tmp:
                          (["fluid.0.initial.left.velocity=1e300"], "cannot be set up"),
                          (['problem.name="../escape"'], "not a plain name"),
                          (["time.cfl=0.5\ntime.end_time=3"], "must be one line"),
-                         (["particles.spacing=1e-300"], "raise particles.spacing")]:
+                         (["particles.spacing=1e-300"], "more than 1e9 particle spacings"),
+                         (["particles.spacing=2"], "is not below the domain's size"),
+                         (["domain.lo=[-1e308]"], "more than 1e9 particle spacings"),
+                         (["fluid.0.geometry.lo=[2.0]", "fluid.0.geometry.hi=[3.0]"], "reaches outside the domain")]:
         args = [a for s_ in sets for a in ("--set", s_)]
         r = run("check", sod, *args)
         check(r.returncode == 2 and expect in r.stderr, f"check {sets}: exit 2 with '{expect}' (got {r.returncode}: {r.stderr})")
         bad_out = os.path.join(tmp, "bad_run")
         r = run("run", sod, "--output", bad_out, *args)
         check(r.returncode == 2 and not os.path.exists(bad_out), f"run {sets}: exit 2, nothing written")
+    # 6.4e12 lattice candidates (sod_3d at spacing 1e-5): refused before any is generated, on any machine.
+    r = run("check", os.path.join(root, "problems", "sod_3d.toml"), "--set", "particles.spacing=1e-5")
+    check(r.returncode == 2 and "raise particles.spacing" in r.stderr, f"a lattice beyond memory is refused ({r.stderr})")
     fifo = os.path.join(tmp, "problem.fifo")
     os.mkfifo(fifo)
     r = subprocess.run([lpm, "check", fifo], capture_output=True, text=True, timeout=20)
