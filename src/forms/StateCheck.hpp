@@ -5,11 +5,20 @@
 #include <cmath>
 #include <cstdint>
 #include <span>
+#include <stdexcept>
+#include <string>
 
 #include "eos/Eos.hpp"
 #include "forms/Form.hpp"
 
 namespace lpm {
+
+// Throws std::invalid_argument when a state (or a particle set) has `got` values, not `want`.
+inline void check_size(std::size_t got, std::size_t want, const char* what) {
+  if (got != want)
+    throw std::invalid_argument(std::string(what) + ": state has " + std::to_string(got) + " values, expected " +
+                                std::to_string(want));
+}
 
 inline bool admissible_particle(const Eos& eos, double P, double V, std::span<const double> x,
                                 std::span<const double> u) {

@@ -19,7 +19,6 @@
 #include "app/Run.hpp"
 #include "forms/Registry.hpp"
 #include "forms/conservative1d/ConservativeForm1D.hpp"
-#include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
 #include "time/Arkode.hpp"
@@ -214,13 +213,7 @@ TubeRun measure(const ProblemSpec& spec, const Particles<1>& p) {
   REQUIRE(ref);
   TubeRun r;
   r.particles = p.size();
-  std::vector<double> rho(p.size()), exact(p.size()), w(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    rho[i] = 1.0 / p.V[i];
-    exact[i] = ref->at(p.x[i]).density;
-    w[i] = p.m[i] * p.V[i];
-  }
-  r.l1_density = error_norms(std::span<const double>(rho), exact, w).L1;
+  r.l1_density = test::density_l1(p, *ref);
   r.overshoot = test::overshoot(p, *ref);
   return r;
 }

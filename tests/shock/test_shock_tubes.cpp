@@ -14,7 +14,6 @@
 #include "../support/NativeSteps.hpp"
 #include "../support/ShockMeasures.hpp"
 #include "app/Run.hpp"
-#include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
 #include "time/NativeStepper.hpp"
@@ -49,13 +48,7 @@ TubeResult run_tube(const std::string& file, const std::string& method, double s
   REQUIRE(ref);
   TubeResult r;
   r.particles = p.size();
-  std::vector<double> rho(p.size()), exact(p.size()), w(p.size());
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    rho[i] = 1.0 / p.V[i];
-    exact[i] = ref->at(p.x[i]).density;
-    w[i] = p.m[i] * p.V[i];
-  }
-  r.l1_density = error_norms(std::span<const double>(rho), exact, w).L1;
+  r.l1_density = test::density_l1(p, *ref);
   r.overshoot = test::overshoot(p, *ref);
   r.invalid = stepper.counters().lowered_to_first_order + stepper.counters().kept_old_state;
   return r;

@@ -5,9 +5,21 @@
 #include <vector>
 
 #include "particles/Particles.hpp"
+#include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
 
 namespace lpm::test {
+
+// L1 of the density against the reference, weighted by the particle volumes m V.
+inline double density_l1(const Particles<1>& p, const ReferenceSolution<1>& ref) {
+  std::vector<double> rho(p.size()), exact(p.size()), w(p.size());
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    rho[i] = 1.0 / p.V[i];
+    exact[i] = ref.at(p.x[i]).density;
+    w[i] = p.m[i] * p.V[i];
+  }
+  return error_norms(std::span<const double>(rho), exact, w).L1;
+}
 
 // Largest excursion of a particle value beyond the exact solution's range over a window of
 // +-8 local spacings around it, relative to the field's range over the whole solution. The

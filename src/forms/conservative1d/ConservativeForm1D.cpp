@@ -14,12 +14,6 @@ namespace lpm {
 
 namespace {
 
-void check_size(std::size_t got, std::size_t want, const char* what) {
-  if (got != want)
-    throw std::invalid_argument(std::string(what) + ": state has " + std::to_string(got) + " values, expected " +
-                                std::to_string(want));
-}
-
 // The WENO5-Z value at the face i + 1/2 from the cell values a, b, c, d, e at i - 2 ... i + 2
 // (Borges et al. 2008, eqs. 9-11 and 25; the candidates q_j and indicators beta_j are Jiang &
 // Shu's). The face i - 1/2 is the same with the values reversed. eps only keeps 0/0 away (a

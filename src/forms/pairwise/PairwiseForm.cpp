@@ -1,6 +1,7 @@
 #include "forms/pairwise/PairwiseForm.hpp"
 
 #include "forms/StateCheck.hpp"
+#include "scheme/Sweep.hpp"
 
 #include <algorithm>
 #include <climits>
@@ -10,25 +11,6 @@
 #include <string>
 
 namespace lpm {
-
-namespace {
-
-void check_size(std::size_t got, std::size_t want, const char* what) {
-  if (got != want)
-    throw std::invalid_argument(std::string(what) + ": state has " + std::to_string(got) + " values, expected " +
-                                std::to_string(want));
-}
-
-const char* limiter_text(Limiter l) {
-  switch (l) {
-    case Limiter::VanLeer: return "van_leer";
-    case Limiter::MC: return "mc";
-    case Limiter::Minmod: return "minmod";
-  }
-  return "?";
-}
-
-}  // namespace
 
 template <int D>
 PairwiseForm<D>::PairwiseForm(const Box<D>& box, const BoundaryKinds<D>& boundary, std::vector<Eos> materials,
@@ -42,8 +24,9 @@ PairwiseForm<D>::PairwiseForm(const Box<D>& box, const BoundaryKinds<D>& boundar
     if (mat < 0 || static_cast<std::size_t>(mat) >= materials_.size())
       throw std::invalid_argument("PairwiseForm: material " + std::to_string(mat) + " has no EOS");
   for (std::size_t i = 0; i < initial.size(); ++i)
-    if (!(is_valid_state(materials_[initial.material[i]], initial.P[i], initial.V[i]) && initial.x[i].allFinite() &&
-          initial.u[i].allFinite() && initial.m[i] > 0.0))
+    if (!(admissible_particle(materials_[initial.material[i]], initial.P[i], initial.V[i],
+                              {initial.x[i].data(), D}, {initial.u[i].data(), D}) &&
+          initial.m[i] > 0.0))
       throw std::invalid_argument("PairwiseForm: invalid initial state of particle " + std::to_string(i));
   for (const auto& sides : boundary_)
     for (BoundaryKind k : sides) has_images_ = has_images_ || k != BoundaryKind::Periodic;
@@ -271,7 +254,7 @@ std::string PairwiseForm<D>::description() const {
     case ConservativeOrder::First: s += "order 1"; break;
     case ConservativeOrder::BeamWarming: s += "order 2 unlimited (Beam-Warming)"; break;
     case ConservativeOrder::Limited:
-      s += std::string("order 2 limited (") + limiter_text(options_.limiter) + ")";
+      s += std::string("order 2 limited (") + limiter_name(options_.limiter) + ")";
       break;
   }
   if (kernel()) s += ", kernel volumes";

@@ -21,16 +21,6 @@ double default_support(int dim, int spatial_order) {
   return spatial_order == 3 ? 4.1 : 5.1;
 }
 
-namespace {
-
-void check_size(std::size_t got, std::size_t want, const char* what) {
-  if (got != want)
-    throw std::invalid_argument(std::string(what) + ": state has " + std::to_string(got) + " values, expected " +
-                                std::to_string(want));
-}
-
-}  // namespace
-
 template <int D>
 SemiDiscretisation<D>::SemiDiscretisation(const Box<D>& box, const BoundaryKinds<D>& boundary,
                                           std::vector<Eos> materials, const Particles<D>& initial,
