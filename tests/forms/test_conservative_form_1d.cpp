@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "../support/FormRuns.hpp"
 #include "../support/NativeSteps.hpp"
 #include "../support/ShockMeasures.hpp"
 #include "app/Run.hpp"
@@ -29,39 +30,16 @@ namespace {
 
 constexpr double kEps = std::numeric_limits<double>::epsilon();
 
-struct FormRun {
-  std::vector<double> y0, y;  // initial and final state
-  EvolveResult result;
-  ArkodeStats stats;
-  FormCounters counters;
-  double seconds = 0.0;
-};
-
 // Integrates `form` from `initial` to t_end with ARKODE (ERKStep, `table`), every step
 // stable_dt of its start (cfl_fixed), as app/Run.cpp's arkode_loop wires a form.
-FormRun run_arkode(Form<1>& form, const Particles<1>& initial, double t_end, double cfl,
-                   const std::string& table = "SSP_RK3") {
-  FormRun r;
-  r.y0.resize(form.state_size());
-  form.pack(initial, r.y0);
-  r.y = r.y0;
-  OdeSystem sys;
-  sys.size = r.y.size();
-  sys.rhs = [&form](double t, std::span<const double> s, std::span<double> rate) { return form.rhs(t, s, rate); };
-  sys.stable_dt = [&form, cfl](double, std::span<const double> s) { return form.stable_dt(s, cfl); };
-  sys.begin_step = [&form](double, std::span<const double> s) { form.begin_step(s); };
-  sys.check_state = [&form](double, std::span<const double> s) { return static_cast<int>(form.count_invalid(s)); };
+test::FormRun run_arkode(Form<1>& form, const Particles<1>& initial, double t_end, double cfl,
+                         const std::string& table = "SSP_RK3") {
   ArkodeOptions o;
   o.table = table;
   o.cfl_fixed = true;
   o.record_history = false;
-  const auto start = std::chrono::steady_clock::now();
-  ArkodeIntegrator integrator(std::move(sys), r.y, 0.0, o);
-  r.result = integrator.evolve_to(t_end, r.y);
-  r.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  r.stats = integrator.stats();
-  r.counters = form.counters();
-  return r;
+  Particles<1> p = initial;
+  return test::integrate_form<1>(form, p, t_end, o, cfl);
 }
 
 FormOptions conservative_options(int order, bool limited, const NativeOptions& native = {}) {
@@ -133,7 +111,7 @@ Particles<1> pulse_cells(int n) {
 
 struct PulseRun {
   std::vector<double> y, m;
-  FormRun run;
+  test::FormRun run;
 };
 
 PulseRun run_pulse(int order, bool limited, int n, const std::string& table = "SSP_RK3") {
@@ -199,7 +177,7 @@ struct TubeRun {
   double overshoot = 0.0;
   std::size_t particles = 0;
   double seconds = 0.0;
-  FormRun arkode;  // empty for the native run
+  test::FormRun arkode;  // empty for the native run
 };
 
 ProblemSpec tube_spec(const std::string& file, double spacing) {
@@ -240,7 +218,7 @@ TubeRun arkode_tube(const std::string& file, double spacing, int order, double c
   Scene<1> scene = build_scene<1>(spec);
   auto form = make_form<1>(conservative_options(order, true, native_options(spec)), scene.box, scene.boundary,
                            scene.materials, scene.particles);
-  const FormRun run = run_arkode(*form, scene.particles, spec.time.end_time, cfl);
+  const test::FormRun run = run_arkode(*form, scene.particles, spec.time.end_time, cfl);
   INFO(file << " h = " << spacing << " order " << order << ": " << run.result.message);
   REQUIRE(run.result.ok());
   Particles<1> p;
@@ -513,7 +491,7 @@ TEST_CASE("Conservative form 1D: with walls, the volume and the energy are conse
   Scene<1> scene = build_scene<1>(spec);
   for (int order : {1, 2, 3}) {
     auto form = make_form<1>(conservative_options(order, true), scene.box, scene.boundary, scene.materials, scene.particles);
-    const FormRun run = run_arkode(*form, scene.particles, 0.2, 0.5);
+    const test::FormRun run = run_arkode(*form, scene.particles, 0.2, 0.5);
     REQUIRE(run.result.ok());
     const Totals a = totals(run.y0, scene.particles.m), b = totals(run.y, scene.particles.m);
     const std::size_t n = scene.particles.size();

@@ -18,6 +18,7 @@
 
 #include <fmt/format.h>
 
+#include "../support/FormRuns.hpp"
 #include "../support/NativeSteps.hpp"
 #include "app/Run.hpp"
 #include "forms/Registry.hpp"
@@ -261,37 +262,25 @@ double arkode_l1(const ProblemSpec& spec, const std::string& table, bool clean, 
   const auto t0 = std::chrono::steady_clock::now();
   Scene<2> scene = build_scene<2>(spec);
   const auto form = make_form<2>(conservative_options(spec), scene.box, scene.boundary, scene.materials, scene.particles);
-  std::vector<double> y(form->state_size());
-  form->pack(scene.particles, y);
-  OdeSystem sys;
-  sys.size = y.size();
-  sys.rhs = [&](double t, std::span<const double> state, std::span<double> rate) { return form->rhs(t, state, rate); };
-  sys.stable_dt = [&](double, std::span<const double> state) { return form->stable_dt(state, spec.time.cfl); };
-  sys.begin_step = [&](double, std::span<const double> state) { form->begin_step(state); };
-  sys.check_state = [&](double, std::span<const double> state) {
-    return static_cast<int>(std::min<std::size_t>(form->count_invalid(state), INT_MAX));
-  };
   ArkodeOptions o;
   o.table = table;
   o.cfl_fixed = true;
   o.record_history = false;
-  ArkodeIntegrator integrator(std::move(sys), y, 0.0, o);
-  const EvolveResult r = integrator.evolve_to(spec.time.end_time, y);
-  INFO(r.message);
-  REQUIRE(r.ok());
+  Particles<2>& p = scene.particles;
+  const test::FormRun run = test::integrate_form<2>(*form, p, spec.time.end_time, o, spec.time.cfl);
+  INFO(run.result.message);
+  REQUIRE(run.result.ok());
   if (clean) {
-    CHECK(integrator.stats().rhs_recoveries == 0);
-    CHECK(form->counters().invalid_returns == 0);
+    CHECK(run.stats.rhs_recoveries == 0);
+    CHECK(run.counters.invalid_returns == 0);
   }
   // One build at construction, then one per begin_step: at the start and after every step.
-  CHECK(form->counters().list_builds == integrator.stats().steps + 2);
-  Particles<2> p;
-  form->unpack(y, p);
-  if (lowered) *lowered = form->counters().lowered_particles;
+  CHECK(run.counters.list_builds == run.stats.steps + 2);
+  if (lowered) *lowered = run.counters.lowered_particles;
   seconds = seconds_since(t0);
   std::printf("  %s: %ld steps, %ld rhs evaluations, %ld steps retried smaller, %lld invalid rhs returns\n",
-              table.c_str(), integrator.stats().steps, integrator.stats().rhs_evaluations,
-              integrator.stats().rhs_recoveries, static_cast<long long>(form->counters().invalid_returns));
+              table.c_str(), run.stats.steps, run.stats.rhs_evaluations, run.stats.rhs_recoveries,
+              static_cast<long long>(run.counters.invalid_returns));
   return l1_density<2>(spec, p, spec.time.end_time);
 }
 

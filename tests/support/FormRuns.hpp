@@ -2,6 +2,7 @@
 // A form (forms/Form.hpp) integrated by ARKODE in a test, as app/Run.cpp's arkode_loop does it:
 // the CFL bound at every step, the form's geometry at every step's start, accepted states checked.
 #include <algorithm>
+#include <chrono>
 #include <climits>
 #include <memory>
 #include <vector>
@@ -14,16 +15,21 @@
 namespace lpm::test {
 
 struct FormRun {
+  std::vector<double> y0, y;  // initial and final state
   EvolveResult result;
   ArkodeStats stats;
   FormCounters counters;
+  double seconds = 0.0;  // wall seconds of the integration
 };
 
 // Advances p to t_end with `form`; cfl <= 0: no stability bound (fixed_dt must then be set).
 template <int D>
 FormRun integrate_form(Form<D>& form, Particles<D>& p, double t_end, const ArkodeOptions& options, double cfl) {
-  std::vector<double> y(form.state_size());
-  form.pack(p, y);
+  FormRun run;
+  run.y0.resize(form.state_size());
+  form.pack(p, run.y0);
+  std::vector<double>& y = run.y;
+  y = run.y0;
   OdeSystem sys;
   sys.size = y.size();
   sys.rhs = [&form](double t, std::span<const double> s, std::span<double> r) { return form.rhs(t, s, r); };
@@ -32,9 +38,10 @@ FormRun integrate_form(Form<D>& form, Particles<D>& p, double t_end, const Arkod
   sys.check_state = [&form](double, std::span<const double> s) {
     return static_cast<int>(std::min<std::size_t>(form.count_invalid(s), INT_MAX));
   };
+  const auto start = std::chrono::steady_clock::now();
   ArkodeIntegrator integrator(std::move(sys), y, 0.0, options);
-  FormRun run;
   run.result = integrator.evolve_to(t_end, y);
+  run.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   run.stats = integrator.stats();
   form.unpack(y, p);
   run.counters = form.counters();
