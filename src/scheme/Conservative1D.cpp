@@ -22,9 +22,14 @@ double rarefaction_velocity_change(const Eos& eos, const FaceState& s, double P_
 
 }  // namespace
 
-FaceFlux lagrangian_riemann(const FaceState& l, const Eos& left_eos, const FaceState& r, const Eos& right_eos) {
-  const double cl = sound_speed(left_eos, l.P, l.V), cr = sound_speed(right_eos, r.P, r.V);
-  const double al = 0.5 * (gamma_of(left_eos) + 1.0), ar = 0.5 * (gamma_of(right_eos) + 1.0);
+namespace {
+
+// The two-shock impedance iteration from the acoustic values: the star state and the impedances
+// it ended with; c the sides' sound speeds, a their (gamma + 1) / 2.
+struct TwoShockStar {
+  double u, P, zl, zr;
+};
+inline TwoShockStar two_shock_star(const FaceState& l, double cl, double al, const FaceState& r, double cr, double ar) {
   double zl = cl / l.V, zr = cr / r.V;
   double u = 0.0, P = 0.0;
   // Three fixed-point passes bring the two-shock impedances within 1e-3 of their limit on
@@ -35,17 +40,24 @@ FaceFlux lagrangian_riemann(const FaceState& l, const Eos& left_eos, const FaceS
     zl = (cl + al * std::max(0.0, l.u - u)) / l.V;
     zr = (cr + ar * std::max(0.0, u - r.u)) / r.V;
   }
+  return {u, P, zl, zr};
+}
+
+// The face flux from the iterated star state: the two-rarefaction solution where P* fell below
+// both sides, the floor where the sides separate.
+FaceFlux star_flux(const FaceState& l, const Eos& left_eos, double cl, const FaceState& r, const Eos& right_eos,
+                   double cr, const TwoShockStar& s) {
   const double floor = std::max(pressure_floor(left_eos), pressure_floor(right_eos));
   const double g = gamma_of(left_eos), pinf = stiffening_pressure(left_eos);
+  double u = s.u, P = s.P;
   if (P < std::min(l.P, r.P) && g == gamma_of(right_eos) && pinf == stiffening_pressure(right_eos)) {
     // Two rarefactions: the two-rarefaction solution is exact here, where the acoustic one
     // undershoots badly (Toro 2: P* = -1.1 against 0.00189) and the clamp to the floor would
     // open a spurious vacuum.
-    const double cl0 = sound_speed(left_eos, l.P, l.V), cr0 = sound_speed(right_eos, r.P, r.V);
     const double z = 0.5 * (g - 1.0) / g;
-    const double num = cl0 + cr0 - 0.5 * (g - 1.0) * (r.u - l.u);
-    if (num <= 0.0) return {l.u + 2.0 * cl0 / (g - 1.0), r.u - 2.0 * cr0 / (g - 1.0), floor};  // vacuum forms
-    P = std::pow(num / (cl0 / std::pow(l.P + pinf, z) + cr0 / std::pow(r.P + pinf, z)), 1.0 / z) - pinf;
+    const double num = cl + cr - 0.5 * (g - 1.0) * (r.u - l.u);
+    if (num <= 0.0) return {l.u + 2.0 * cl / (g - 1.0), r.u - 2.0 * cr / (g - 1.0), floor};  // vacuum forms
+    P = std::pow(num / (cl / std::pow(l.P + pinf, z) + cr / std::pow(r.P + pinf, z)), 1.0 / z) - pinf;
     if (P >= floor) {
       u = 0.5 * (l.u + r.u) + 0.5 * (rarefaction_velocity_change(right_eos, r, P) - rarefaction_velocity_change(left_eos, l, P));
       return {u, u, P};
@@ -53,7 +65,46 @@ FaceFlux lagrangian_riemann(const FaceState& l, const Eos& left_eos, const FaceS
   }
   if (P >= floor) return {u, u, P};
   // Each side follows its own outgoing characteristic down to the floor pressure.
-  return {l.u + (l.P - floor) / zl, r.u - (r.P - floor) / zr, floor};
+  return {l.u + (l.P - floor) / s.zl, r.u - (r.P - floor) / s.zr, floor};
+}
+
+}  // namespace
+
+FaceFlux lagrangian_riemann(const FaceState& l, const Eos& left_eos, const FaceState& r, const Eos& right_eos) {
+  const double cl = sound_speed(left_eos, l.P, l.V), cr = sound_speed(right_eos, r.P, r.V);
+  const double al = 0.5 * (gamma_of(left_eos) + 1.0), ar = 0.5 * (gamma_of(right_eos) + 1.0);
+  return star_flux(l, left_eos, cl, r, right_eos, cr, two_shock_star(l, cl, al, r, cr, ar));
+}
+
+void lagrangian_riemann_batch(std::span<const RiemannProblem> problems, std::span<FaceFlux> fluxes) {
+  // Structure of arrays, so that the iterations of different faces are independent statements.
+  constexpr std::size_t kChunk = 16;
+  for (std::size_t first = 0; first < problems.size(); first += kChunk) {
+    const std::size_t n = std::min(kChunk, problems.size() - first);
+    const RiemannProblem* q = problems.data() + first;
+    double cl[kChunk], cr[kChunk], al[kChunk], ar[kChunk], zl[kChunk], zr[kChunk], u[kChunk], P[kChunk];
+    for (std::size_t k = 0; k < n; ++k) {
+      cl[k] = sound_speed(*q[k].left_eos, q[k].left.P, q[k].left.V);
+      cr[k] = sound_speed(*q[k].right_eos, q[k].right.P, q[k].right.V);
+      al[k] = 0.5 * (gamma_of(*q[k].left_eos) + 1.0);
+      ar[k] = 0.5 * (gamma_of(*q[k].right_eos) + 1.0);
+      zl[k] = cl[k] / q[k].left.V;
+      zr[k] = cr[k] / q[k].right.V;
+    }
+    // two_shock_star, pass by pass over the chunk (the same operations in the same order per face).
+    for (int pass = 0; pass < 4; ++pass) {
+      for (std::size_t k = 0; k < n; ++k) {
+        const FaceState &l = q[k].left, &r = q[k].right;
+        u[k] = (zl[k] * l.u + zr[k] * r.u - (r.P - l.P)) / (zl[k] + zr[k]);
+        P[k] = (zr[k] * l.P + zl[k] * r.P - zl[k] * zr[k] * (r.u - l.u)) / (zl[k] + zr[k]);
+        zl[k] = (cl[k] + al[k] * std::max(0.0, l.u - u[k])) / l.V;
+        zr[k] = (cr[k] + ar[k] * std::max(0.0, u[k] - r.u)) / r.V;
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k)
+      fluxes[first + k] = star_flux(q[k].left, *q[k].left_eos, cl[k], q[k].right, *q[k].right_eos, cr[k],
+                                    {u[k], P[k], zl[k], zr[k]});
+  }
 }
 
 std::array<double, 3> characteristic_slope(const FaceState& left, const FaceState& w, const FaceState& right, double K,
@@ -75,6 +126,45 @@ std::array<double, 3> characteristic_slope(const std::array<double, 3>& behind, 
     c = {limited_slope(limiter, a.w0, b.w0), limited_slope(limiter, a.wp, b.wp), limited_slope(limiter, a.wm, b.wm)};
   }
   return from_characteristics(c, K, Z);
+}
+
+namespace {
+
+template <Limiter L>
+void limit_characteristics(std::size_t n, const Characteristics* a, const Characteristics* b, Characteristics* c) {
+  for (std::size_t k = 0; k < n; ++k)
+    c[k] = {limited_slope(L, a[k].w0, b[k].w0), limited_slope(L, a[k].wp, b[k].wp), limited_slope(L, a[k].wm, b[k].wm)};
+}
+
+}  // namespace
+
+void characteristic_slopes(std::span<const SlopeProblem> problems, ConservativeOrder order, Limiter limiter,
+                           std::span<std::array<double, 3>> slopes) {
+  if (order == ConservativeOrder::First) {
+    std::fill_n(slopes.begin(), problems.size(), std::array<double, 3>{0.0, 0.0, 0.0});
+    return;
+  }
+  // Stage by stage over chunks, the same operations per problem as characteristic_slope.
+  constexpr std::size_t kChunk = 32;
+  Characteristics a[kChunk], b[kChunk], c[kChunk];
+  for (std::size_t first = 0; first < problems.size(); first += kChunk) {
+    const std::size_t n = std::min(kChunk, problems.size() - first);
+    const SlopeProblem* q = problems.data() + first;
+    for (std::size_t k = 0; k < n; ++k) {
+      a[k] = to_characteristics(q[k].behind, q[k].K, q[k].Z);
+      b[k] = to_characteristics(q[k].ahead, q[k].K, q[k].Z);
+    }
+    if (order == ConservativeOrder::BeamWarming) {
+      for (std::size_t k = 0; k < n; ++k) c[k] = {0.5 * (a[k].w0 + b[k].w0), a[k].wp, b[k].wm};
+    } else {
+      switch (limiter) {
+        case Limiter::VanLeer: limit_characteristics<Limiter::VanLeer>(n, a, b, c); break;
+        case Limiter::MC: limit_characteristics<Limiter::MC>(n, a, b, c); break;
+        case Limiter::Minmod: limit_characteristics<Limiter::Minmod>(n, a, b, c); break;
+      }
+    }
+    for (std::size_t k = 0; k < n; ++k) slopes[first + k] = from_characteristics(c[k], q[k].K, q[k].Z);
+  }
 }
 
 FaceState at_face(const FaceState& w, const std::array<double, 3>& d, double side) {

@@ -59,6 +59,17 @@ struct FaceState {
 FaceFlux lagrangian_riemann(const FaceState& left, const Eos& left_eos, const FaceState& right,
                             const Eos& right_eos);
 
+// One face's Riemann problem, for lagrangian_riemann_batch.
+struct RiemannProblem {
+  FaceState left, right;
+  const Eos* left_eos;
+  const Eos* right_eos;
+};
+// lagrangian_riemann of each problem into fluxes (the same bits): the faces are taken in chunks,
+// pass by pass, so that the iterations of different faces overlap in the core instead of each
+// waiting for its own chain of divisions. fluxes.size() >= problems.size().
+void lagrangian_riemann_batch(std::span<const RiemannProblem> problems, std::span<FaceFlux> fluxes);
+
 enum class ConservativeOrder { First, BeamWarming, Limited };
 
 struct ConservativeCounters {
@@ -78,6 +89,16 @@ std::array<double, 3> characteristic_slope(const FaceState& left, const FaceStat
 // from the face) and `ahead` (towards the face), in the characteristic variables of scheme/Characteristics.hpp.
 std::array<double, 3> characteristic_slope(const std::array<double, 3>& behind, const std::array<double, 3>& ahead,
                                            double K, double Z, ConservativeOrder order, Limiter limiter);
+
+// One slope for characteristic_slopes: the two one-sided differences and the particle's K, Z.
+struct SlopeProblem {
+  std::array<double, 3> behind, ahead;
+  double K, Z;
+};
+// characteristic_slope of each problem into slopes (the same bits), stage by stage over chunks
+// of problems, so that their divisions overlap. slopes.size() >= problems.size().
+void characteristic_slopes(std::span<const SlopeProblem> problems, ConservativeOrder order, Limiter limiter,
+                           std::span<std::array<double, 3>> slopes);
 
 // The state half a cell from the centre value w along the slope d, towards the high (side +1)
 // or low (side -1) face.

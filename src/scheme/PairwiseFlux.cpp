@@ -120,20 +120,25 @@ class Faces {
     s_.grad_u[i] = gu * inv;
   }
 
-  // The face state of site j towards its partner at displacement d (normal n towards the
+  // The slope problem of site j towards its partner at displacement d (normal n towards the
   // partner); `jump` is the partner's state minus j's along n. Slopes are limited along the
   // pair in j's characteristic variables.
-  FaceState reconstruct(std::size_t j, const Site& a, const Vec<D>& d, const Vec<D>& n, const FaceState& jump,
-                        ConservativeOrder q) const {
-    const FaceState w{a.V, a.u.dot(n), a.P};
+  SlopeProblem slope_problem(std::size_t j, const Vec<D>& d, const Vec<D>& n, const FaceState& jump) const {
     const std::size_t i = source(j);
-    const std::array<double, 3> ahead{jump.V, jump.u, jump.P};
+    SlopeProblem sp;
+    sp.ahead = {jump.V, jump.u, jump.P};
     const std::array<double, 3> grad{reflect(j, s_.grad_V[i]).dot(d), (reflect_matrix(j, s_.grad_u[i]) * d).dot(n),
                                      reflect(j, s_.grad_P[i]).dot(d)};
-    std::array<double, 3> behind;
-    for (int k = 0; k < 3; ++k) behind[k] = 2.0 * grad[k] - ahead[k];
-    const FaceState f = at_face(w, characteristic_slope(behind, ahead, s_.K[i], s_.Z[i], q, o_.limiter), 1.0);
-    return valid(*a.eos, f) ? f : w;
+    for (int k = 0; k < 3; ++k) sp.behind[k] = 2.0 * grad[k] - sp.ahead[k];
+    sp.K = s_.K[i];
+    sp.Z = s_.Z[i];
+    return sp;
+  }
+
+  // The face state half a pair from the centre value w along its slope; an invalid one falls back to w.
+  static FaceState face_state(const FaceState& w, const std::array<double, 3>& slope, const Eos& eos) {
+    const FaceState f = at_face(w, slope, 1.0);
+    return valid(eos, f) ? f : w;
   }
 
   struct Face {
@@ -145,29 +150,55 @@ class Faces {
     double work;    // shear . (tangential velocity of the face): the work of `shear` on lo
   };
 
+  // A face before its slopes and flux: its Riemann problem between the two centre values along
+  // n and, with `reconstructed`, hi's centre value seen along -n (the slopes then give both
+  // sides' face states, see finish).
+  struct FaceWork {
+    RiemannProblem problem;
+    FaceState hi_centre;
+    bool reconstructed;
+  };
+
   // The face between lo < hi (hi may be a mirror), computed from (lo, hi) alone so that both
   // particles get bit-identical values and the exchanges cancel exactly.
   bool face(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f) const {
+    FaceWork w;
+    SlopeProblem problems[2];
+    if (!face_work(lo, hi, q, f, w, problems)) return false;
+    if (w.reconstructed) {
+      std::array<double, 3> slopes[2];
+      characteristic_slopes(problems, q, o_.limiter, slopes);
+      finish(w, slopes);
+    }
+    f.flux = lagrangian_riemann(w.problem.left, *w.problem.left_eos, w.problem.right, *w.problem.right_eos);
+    return true;
+  }
+
+  // All of face() but the slopes and the flux: the geometry and shear in f, the rest in w; with
+  // w.reconstructed, the slope problems of lo and hi in slopes[0] and [1].
+  bool face_work(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f, FaceWork& w,
+                 SlopeProblem* slopes) const {
     // A face of a particle marked in s.first_order is reconstructed at first order on both sides.
     if (!s_.first_order.empty() && (s_.first_order[lo] || s_.first_order[source(hi)])) q = ConservativeOrder::First;
     const Site a = site(lo), b = site(hi);
     const Vec<D> d = box_.displacement(a.x, b.x);
-    const double w = weight(a, b, d);
-    if (w == 0.0) return false;
-    f.A = w * (a.vol * (s_.E_inv[lo] * d) + b.vol * (reflect_matrix(hi, s_.E_inv[source(hi)]) * d));
+    const double weight_ab = weight(a, b, d);
+    if (weight_ab == 0.0) return false;
+    f.A = weight_ab * (a.vol * (s_.E_inv[lo] * d) + b.vol * (reflect_matrix(hi, s_.E_inv[source(hi)]) * d));
     f.area = f.A.norm();
     if (!(f.area > 0.0)) return false;
     f.n = f.A / f.area;
-    FaceState left{a.V, a.u.dot(f.n), a.P}, right{b.V, b.u.dot(f.n), b.P};
-    if (q != ConservativeOrder::First) {
+    const FaceState left{a.V, a.u.dot(f.n), a.P}, right{b.V, b.u.dot(f.n), b.P};
+    w.problem = {left, right, a.eos, b.eos};
+    w.reconstructed = q != ConservativeOrder::First;
+    if (w.reconstructed) {
       const FaceState jump{right.V - left.V, right.u - left.u, right.P - left.P};
-      const FaceState l = reconstruct(lo, a, d, f.n, jump, q);
       // hi looks back along -n: its velocities change sign there and back.
-      const FaceState r = reconstruct(hi, b, -d, -f.n, {-jump.V, jump.u, -jump.P}, q);
-      left = l;
-      right = {r.V, -r.u, r.P};
+      const Vec<D> back = -f.n;
+      w.hi_centre = {b.V, b.u.dot(back), b.P};
+      slopes[0] = slope_problem(lo, d, f.n, jump);
+      slopes[1] = slope_problem(hi, -d, back, {-jump.V, jump.u, -jump.P});
     }
-    f.flux = lagrangian_riemann(left, *a.eos, right, *b.eos);
     f.shear.setZero();
     f.work = 0.0;
     if (o_.shear_dissipation > 0.0) {
@@ -187,21 +218,62 @@ class Faces {
     return true;
   }
 
+  // The reconstructed face states of w's Riemann problem from the slopes of lo and hi.
+  static void finish(FaceWork& w, const std::array<double, 3>* slopes) {
+    w.problem.left = face_state(w.problem.left, slopes[0], *w.problem.left_eos);
+    const FaceState r = face_state(w.hi_centre, slopes[1], *w.problem.right_eos);
+    w.problem.right = {r.V, -r.u, r.P};
+  }
+
   // The faces of i with its higher partners (mirrors included), each computed once for both
   // sides and stored without what the area vector gives (area and normal).
+  // A row's faces go through face()'s stages together: the slopes of all of them
+  // (characteristic_slopes), then all Riemann problems (lagrangian_riemann_batch), so that the
+  // divisions of different faces overlap. The same bits as face() face by face.
   void lower_faces(std::size_t i, ConservativeOrder q) {
+    struct Row {
+      std::vector<FaceWork> work;
+      std::vector<Index> ids;
+      std::vector<SlopeProblem> slope_problems;
+      std::vector<std::array<double, 3>> slopes;
+      std::vector<RiemannProblem> problems;
+      std::vector<FaceFlux> fluxes;
+    };
+    thread_local Row row;
+    row.work.clear();
+    row.ids.clear();
+    row.slope_problems.clear();
     Face f;
     for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(s_.pairs.indices[k]);
       if (j < i) continue;
       const Index id = s_.face_of[k];
-      if (!face(i, j, q, f)) {
+      FaceWork w;
+      SlopeProblem problems[2];
+      if (!face_work(i, j, q, f, w, problems)) {
         s_.faces[id].A.setZero();
         continue;
       }
-      s_.faces[id] = {f.A, f.flux};
+      s_.faces[id].A = f.A;
       if (!s_.shears.empty()) s_.shears[id] = {f.shear, f.work};
+      if (w.reconstructed) row.slope_problems.insert(row.slope_problems.end(), problems, problems + 2);
+      row.work.push_back(w);
+      row.ids.push_back(id);
     }
+    row.slopes.resize(row.slope_problems.size());
+    characteristic_slopes(row.slope_problems, q, o_.limiter, row.slopes);
+    row.problems.resize(row.work.size());
+    std::size_t next = 0;
+    for (std::size_t k = 0; k < row.work.size(); ++k) {
+      if (row.work[k].reconstructed) {
+        finish(row.work[k], &row.slopes[next]);
+        next += 2;
+      }
+      row.problems[k] = row.work[k].problem;
+    }
+    row.fluxes.resize(row.problems.size());
+    lagrangian_riemann_batch(row.problems, row.fluxes);
+    for (std::size_t k = 0; k < row.ids.size(); ++k) s_.faces[row.ids[k]].flux = row.fluxes[k];
   }
 
   // Stored face `id` in full; false for no face. area and n are computed as face() does.
