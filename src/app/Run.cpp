@@ -388,6 +388,13 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   fits["normal_equations"] = c.wls_normal_equation_fits;
   fits["qr_fallbacks"] = c.wls_qr_fits;
   tot.extra["wls_fits"] = fits;
+  if (conservative && D > 1) {
+    JsonValue lists = JsonValue::object();
+    lists["skin"] = spec.scheme.neighbor_skin;
+    lists["searches"] = c.neighbor_searches;
+    lists["reused"] = c.neighbor_reuses;
+    tot.extra["neighbor_lists"] = lists;
+  }
   return tot;
 }
 
@@ -502,6 +509,7 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   a["invalid_rhs_returns"] = mc.invalid_returns;
   a["neighbor_list_builds"] = mc.list_builds;
   a["neighbor_rebuilds_in_rhs"] = mc.rebuilds_in_rhs;
+  a["neighbor_lists_reused"] = mc.lists_reused;
   tot.extra["arkode"] = a;
   std::string history = "t,dt,failed_attempts,stability_limited\n";
   for (const DtRecord& h : st.history)
@@ -638,6 +646,7 @@ FormOptions form_options(const ProblemSpec& spec) {
   o.geometry_alpha = spec.geometry_alpha;
   o.kernel_volumes = spec.scheme.volume_update == "kernel";
   o.shear_dissipation = spec.scheme.shear_dissipation;
+  o.neighbor_skin = spec.scheme.neighbor_skin;
   o.positivity_cfl = spec.time.cfl;
   return o;
 }
@@ -648,6 +657,7 @@ NativeOptions native_options(const ProblemSpec& spec) {
   opt.limiter = limiter_from_name(spec.scheme.limiter);
   opt.kernel_volumes = spec.scheme.volume_update == "kernel";
   opt.shear_dissipation = spec.scheme.shear_dissipation;
+  opt.neighbor_skin = spec.scheme.neighbor_skin;
   opt.volume = opt.kernel_volumes ? VolumeUpdate::Mass : volume_update_from_name(spec.scheme.volume_update);
   opt.conservative = spec.scheme.form == "conservative";
   opt.search = search_method_from_name(spec.scheme.neighbor_search);

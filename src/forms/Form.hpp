@@ -27,6 +27,7 @@ struct FormCounters {
   std::int64_t rhs_calls = 0;
   std::int64_t list_builds = 0;        // all neighbour-list builds (the first one included)
   std::int64_t rebuilds_in_rhs = 0;    // builds forced inside rhs (skin exceeded within a step)
+  std::int64_t lists_reused = 0;       // of list_builds: those that filtered kept lists instead of searching
   std::int64_t invalid_returns = 0;    // rhs calls that returned a positive value
   std::int64_t invalid_particles = 0;  // invalid particles summed over those calls
   std::int64_t lowered_faces = 0;      // conservative forms: face states reconstructed at first order

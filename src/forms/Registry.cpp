@@ -59,6 +59,7 @@ std::unique_ptr<Form<D>> make_form(const FormOptions& o, const Box<D>& box, cons
       p.vacuum_pressure = o.vacuum_pressure;
       p.kernel_volumes = o.kernel_volumes;
       p.shear_dissipation = o.shear_dissipation;
+      p.neighbor_skin = o.neighbor_skin;
       return std::make_unique<PairwiseForm<D>>(box, boundary, std::move(materials), initial, p, o.positivity_cfl);
     }
   }

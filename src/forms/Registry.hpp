@@ -36,6 +36,7 @@ struct FormOptions {
   int geometry_alpha = 0;          // particle form, D = 1: 1 cylindrical, 2 spherical (x = r)
   bool kernel_volumes = false;     // 2D/3D conservative form (scheme/PairwiseFlux.hpp)
   double shear_dissipation = 0.0;  // 2D/3D conservative form (scheme/PairwiseFlux.hpp)
+  double neighbor_skin = 0.0;      // 2D/3D conservative form: skin of the reused candidate lists (PairSearch)
   // Conservative forms, orders 2 and 3: the CFL number of the positivity fallback (the run's
   // time.cfl): faces of a particle whose forward-Euler state over the CFL bound would be invalid
   // are reconstructed at first order (forms/pairwise/PairwiseForm.hpp). 0: no fallback.

@@ -465,14 +465,98 @@ void pairwise_images(const Particles<D>& p, const Box<D>& box, const BoundaryKin
   build_images<D>(p, box, kinds, depth, images, GhostVelocity::Source, FreeSideImages::SurfaceOnly);
 }
 
+namespace {
+
+// Whether the lists of s (searched at s.x_ref within s.rho) hold every pair within the radii r at
+// x: a pair (i, j) within max(r_i, r_j) = r_a now was within r_a + |dx_i| + |dx_j| at x_ref, so it
+// is listed when r_a + |dx_a| + max |dx| <= rho_a for every a (a margin of 1e-9 for the rounding
+// of the distances).
+template <int D>
+bool lists_hold(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const double> r, const Box<D>& box,
+                const BoundaryKinds<D>& boundary) {
+  const std::size_t n = x.size();
+  if (s.x_ref.size() != n || s.rho.size() != n || s.reach.size() != n) return false;
+  const std::int64_t count = static_cast<std::int64_t>(n);
+  s.moved.resize(n);
+  double largest = 0.0;
+  bool inside = true;
+#pragma omp parallel for reduction(max : largest) reduction(&& : inside) schedule(static) if (count >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < count; ++i) {
+    s.moved[i] = box.displacement(s.x_ref[i], x[i]).norm();
+    largest = std::max(largest, s.moved[i]);
+    for (int k = 0; k < D; ++k)
+      if ((boundary[k][0] == BoundaryKind::Wall && x[i][k] < box.lo[k]) ||
+          (boundary[k][1] == BoundaryKind::Wall && x[i][k] > box.hi[k]))
+        inside = false;
+  }
+  if (!inside) return false;
+  bool hold = true;
+#pragma omp parallel for reduction(&& : hold) schedule(static) if (count >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < count; ++i) hold = hold && (r[i] + s.moved[i] + largest) * (1.0 + 1e-9) <= s.rho[i];
+  return hold;
+}
+
+}  // namespace
+
 template <int D>
 void pairwise_candidates(std::span<const Vec<D>> sources, std::size_t n, const BoundaryImages<D>& mirrors,
                          std::span<const double> h, double support, double radius, const Box<D>& box,
-                         NeighborSearch<D>& search, std::vector<double>& radii, NeighborList& candidates) {
-  radii.resize(sources.size());
-  for (std::size_t i = 0; i < sources.size(); ++i)
-    radii[i] = std::min(radius, support * h[i < n ? i : mirrors.source[i - n]]);
-  search.find_pairs(sources, n, radii, box, candidates);
+                         const BoundaryKinds<D>& boundary, PairSearch<D>& s, NeighborList& candidates) {
+  std::vector<double>& r = s.radii;
+  r.resize(sources.size());
+  for (std::size_t i = 0; i < sources.size(); ++i) r[i] = std::min(radius, support * h[i < n ? i : mirrors.source[i - n]]);
+  if (!(s.skin > 0.0)) {
+    s.search.find_pairs(sources, n, r, box, candidates);
+    ++s.searches;
+    return;
+  }
+  const std::span<const Vec<D>> x = sources.first(n);
+  const std::span<const double> r_particles(r.data(), n);
+  if (lists_hold<D>(s, x, r_particles, box, boundary)) {
+    ++s.reuses;
+  } else {
+    const double cap = box.largest_search_radius();
+    s.rho.resize(n);
+    for (std::size_t i = 0; i < n; ++i) s.rho[i] = std::min((1.0 + s.skin) * r[i], cap);
+    s.search.find_pairs(x, n, s.rho, box, s.reach);
+    s.x_ref.assign(x.begin(), x.end());
+    ++s.searches;
+  }
+  // The tests of find_pairs on the lists: j is a candidate of i when i finds it within r_i or j
+  // finds i within r_j, each as the tree tests it (query unwrapped, source wrapped).
+  s.wrapped.resize(sources.size());
+  for (std::size_t j = 0; j < sources.size(); ++j) s.wrapped[j] = box.wrap(sources[j]);
+  s.mirrors_first.assign(n + 1, 0);
+  for (Index source : mirrors.source) ++s.mirrors_first[source + 1];
+  for (std::size_t i = 0; i < n; ++i) s.mirrors_first[i + 1] += s.mirrors_first[i];
+  s.mirrors_of.resize(mirrors.size());
+  {
+    std::vector<Index> next(s.mirrors_first.begin(), s.mirrors_first.end() - 1);
+    for (std::size_t k = 0; k < mirrors.size(); ++k) s.mirrors_of[next[mirrors.source[k]]++] = static_cast<Index>(k);
+  }
+  auto pair = [&](std::size_t i, std::size_t j) {
+    return squared_distance(box, sources[i], s.wrapped[j]) <= r[i] * r[i] ||
+           squared_distance(box, sources[j], s.wrapped[i]) <= r[j] * r[j];
+  };
+  fill_rows(n, {}, threads_for(n / 4),
+            [&](std::size_t i, int, std::vector<Index>& out) {
+              const auto listed = s.reach.of(i);
+              for (Index j : listed)
+                if (pair(i, static_cast<std::size_t>(j))) out.push_back(j);
+              if (mirrors.size() == 0) return;
+              // Mirrors of i itself and of the particles listed with it, ascending.
+              const std::size_t start = out.size();
+              auto mirrors_of = [&](Index source) {
+                for (Index k = s.mirrors_first[source]; k < s.mirrors_first[source + 1]; ++k) {
+                  const std::size_t m = n + static_cast<std::size_t>(s.mirrors_of[k]);
+                  if (pair(i, m)) out.push_back(static_cast<Index>(m));
+                }
+              };
+              mirrors_of(static_cast<Index>(i));
+              for (Index j : listed) mirrors_of(j);
+              std::sort(out.begin() + static_cast<std::ptrdiff_t>(start), out.end());
+            },
+            candidates, s.rows);
 }
 
 template <int D>
@@ -640,9 +724,9 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
 #define LPM_PAIRWISE_INSTANTIATE(D)                                                                                 \
   template void pairwise_images<D>(const Particles<D>&, const Box<D>&, const BoundaryKinds<D>&, double,              \
                                    BoundaryImages<D>&);                                                              \
-  template void pairwise_candidates<D>(std::span<const Vec<D>>, std::size_t, const BoundaryImages<D>&,               \
-                                       std::span<const double>, double, double, const Box<D>&, NeighborSearch<D>&,   \
-                                       std::vector<double>&, NeighborList&);                                         \
+  template void pairwise_candidates<D>(std::span<const Vec<D>>, std::size_t, const BoundaryImages<D>&,            \
+                                       std::span<const double>, double, double, const Box<D>&,                       \
+                                       const BoundaryKinds<D>&, PairSearch<D>&, NeighborList&);                      \
   template void pairwise_begin_step<D>(const Particles<D>&, const Box<D>&, const BoundaryImages<D>&, double,         \
                                        const NeighborList&, std::span<const double>, PairwiseScratch<D>&);           \
   template void pairwise_rates<D>(const Particles<D>&, const std::vector<Eos>&, const Box<D>&,                       \

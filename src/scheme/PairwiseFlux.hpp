@@ -116,6 +116,7 @@ struct PairwiseOptions {
   double vacuum_pressure = 0.0;  // pressure of free-surface faces
   bool kernel_volumes = false;   // V from the kernel sums of the positions instead of the volume fluxes
   double shear_dissipation = 0.0;  // alpha of the tangential face force (see above); 0: none
+  double neighbor_skin = 0.0;      // f of the reused candidate lists (PairSearch); 0: searched every step
 };
 
 // The face between particles lo < hi (hi may be a mirror) at a stage, kept for both sides.
@@ -175,14 +176,40 @@ template <int D>
 void pairwise_images(const Particles<D>& p, const Box<D>& box, const BoundaryKinds<D>& boundary, double depth,
                      BoundaryImages<D>& images);
 
+// The candidate search of a run (pairwise_candidates), kept from step to step.
+//
+// With skin f > 0 the particles' lists are reused (Verlet lists): searched among the particles
+// within rho_i = (1 + f) r_i (r_i the radius below, rho capped at the box's largest search
+// radius), at positions x_ref, and filtered at each step by the same tests as the search, so
+// the candidates are the same bits as a new search. They are searched again when a pair may
+// have come within reach that was not listed: when r_i + |x_i - x_ref_i| + max_k |x_k - x_ref_k| >
+// rho_i for some i (margin 1e-9), when the particle count changes, or when a particle lies beyond
+// a wall.
+// Mirrors are not kept: a mirror of s near i is listed when s is (across a wall
+// |x_i - R x_s| >= |x_i - x_s|, per axis), so each step's mirrors are found through the lists.
+template <int D>
+struct PairSearch {
+  double skin = 0.0;  // f; 0: a new search every step
+  NeighborSearch<D> search;
+  std::vector<double> radii;  // each source's radius at the step
+  NeighborList reach;         // particle pairs within max(rho_i, rho_j) at x_ref (rows by index)
+  std::vector<Vec<D>> x_ref;
+  std::vector<double> rho;
+  std::vector<double> moved;  // |x - x_ref| of each particle
+  std::vector<Vec<D>> wrapped;                 // sources wrapped into the box, as the tree holds them
+  std::vector<Index> mirrors_first, mirrors_of;  // the mirrors of each particle, ascending
+  RowBuildScratch rows;
+  std::int64_t searches = 0, reuses = 0;  // steps that searched, steps that reused the lists
+};
+
 // The candidate pairs of a step: `sources` are the n particles followed by the positions of
-// `mirrors`, each searched within its own radius min(radius, support h) (h of the particle or of
-// the mirror's source), so the lists hold the pairs within support * max(h_i, h_j) (rows sorted,
-// as NeighborSearch::find_pairs gives them). `radii` is scratch.
+// `mirrors`, each searched within its own radius r = min(radius, support h) (h of the particle or
+// of the mirror's source), so the lists hold the pairs within support * max(h_i, h_j) (rows
+// sorted, as NeighborSearch::find_pairs gives them). `boundary` tells the walls (see PairSearch).
 template <int D>
 void pairwise_candidates(std::span<const Vec<D>> sources, std::size_t n, const BoundaryImages<D>& mirrors,
                          std::span<const double> h, double support, double radius, const Box<D>& box,
-                         NeighborSearch<D>& search, std::vector<double>& radii, NeighborList& candidates);
+                         const BoundaryKinds<D>& boundary, PairSearch<D>& search, NeighborList& candidates);
 
 // The pairs of a step from its start state p (mirrors at mirrors.x, h_i = (m V)^(1/D) at p): into
 // s the spacings h, s.mirror_x = mirrors.x, the candidates within R_ij (s.pairs), the faces'

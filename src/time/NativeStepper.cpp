@@ -86,8 +86,11 @@ void NativeStepper<D>::prepare_pairs(const Particles<D>& p, double h_max) {
   }
   counters_.boundary_images = static_cast<std::int64_t>(images_.size());
   const ScopedSeconds timed(seconds_.neighbors);
+  pair_search_.skin = options_.neighbor_skin;
   pairwise_candidates<D>(std::span<const Vec<D>>(sources_), p.size(), images_, h_, options_.support, radius, box_,
-                         search_, radii_, neighbors_);
+                         boundary_, pair_search_, neighbors_);
+  counters_.neighbor_searches = pair_search_.searches;
+  counters_.neighbor_reuses = pair_search_.reuses;
   search_used_ = SearchMethod::KdTree;
 }
 
@@ -268,7 +271,8 @@ template <int D>
 void NativeStepper<D>::step_pairs(Particles<D>& p, double dt) {
   const ConservativeOrder order = conservative_order(options_.method);
   const PairwiseOptions o{order,          options_.limiter,        options_.support,
-                          options_.vacuum_pressure, options_.kernel_volumes, options_.shear_dissipation};
+                          options_.vacuum_pressure, options_.kernel_volumes, options_.shear_dissipation,
+                          options_.neighbor_skin};
   const ConservativeCounters c =
       pairwise_flux_step<D>(p, materials_, box_, boundary_, images_, o, neighbors_, h_, dt, pairwise_scratch_);
   counters_.lowered_to_first_order += c.lowered_to_first_order;

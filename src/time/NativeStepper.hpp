@@ -35,6 +35,7 @@ struct NativeOptions {
   int geometry_alpha = 0;        // 0 planar, 1 cylindrical, 2 spherical (D = 1 only)
   bool kernel_volumes = false;   // 2D/3D conservative form: V from kernel sums (PairwiseOptions)
   double shear_dissipation = 0.0;  // 2D/3D conservative form: tangential face force (PairwiseOptions)
+  double neighbor_skin = 0.0;      // 2D/3D conservative form: skin of the reused candidate lists (PairSearch)
   bool conservative = false;     // flux form instead of sweeps: scheme/Conservative1D.hpp (1D), PairwiseFlux.hpp (2D, 3D)
 };
 
@@ -48,6 +49,8 @@ struct StepCounters {
   std::array<std::int64_t, 5> order_used{};  // histogram of WLS orders actually used (0..4)
   std::int64_t wls_normal_equation_fits = 0;  // all steps: fits by the normal equations
   std::int64_t wls_qr_fits = 0;               // all steps: nearly degenerate fits handed to the QR
+  std::int64_t neighbor_searches = 0;  // 2D/3D flux form: steps that searched the candidates
+  std::int64_t neighbor_reuses = 0;    // 2D/3D flux form: steps that filtered the kept lists (PairSearch)
 };
 
 template <int D>
@@ -112,7 +115,7 @@ class NativeStepper {
   BoundaryImages<D> images_;
   NeighborSearch<D> search_;  // keeps its cell lists / tree buffers between steps
   NeighborList neighbors_;
-  std::vector<double> radii_;  // flux form: each source's search radius
+  PairSearch<D> pair_search_;  // flux form: the candidates' search, lists reused within the skin
   std::vector<Vec<D>> sources_;           // fluid positions followed by image positions
   std::vector<double> uk_, P_, V_;        // fields over the sources
   std::vector<double> h_;                 // local spacing per fluid particle, from prepare()

@@ -156,9 +156,11 @@ void PairwiseForm<D>::build_pairs() {
       for (int a = 0; a < D; ++a) planes_[k][a] = images_.x[k][a] < box_.lo[a] ? box_.lo[a] : box_.hi[a];
   }
   const ScopedSeconds timed(seconds_.neighbors);
-  pairwise_candidates<D>(sources_, n, images_, h_, options_.support, radius, box_, search_, radii_, candidates_);
+  pair_search_.skin = options_.neighbor_skin;
+  pairwise_candidates<D>(sources_, n, images_, h_, options_.support, radius, box_, boundary_, pair_search_, candidates_);
   pairwise_begin_step<D>(work_, box_, images_, options_.support, candidates_, h_, scratch_);
   ++counters_.list_builds;
+  counters_.lists_reused = pair_search_.reuses;
 }
 
 template <int D>

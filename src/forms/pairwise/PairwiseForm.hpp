@@ -99,7 +99,8 @@ class PairwiseForm final : public Form<D> {
   // the conservative form); 0 for an invalid state.
   double stable_dt(std::span<const double> y, double cfl) override;
 
-  // rhs_calls, list_builds (the construction's and one per begin_step that built), invalid_returns,
+  // rhs_calls, list_builds (the construction's and one per begin_step that built; lists_reused of
+  // them filtered the kept candidate lists, PairSearch), invalid_returns,
   // invalid_particles and lowered_particles (the positivity fallback's); rebuilds_in_rhs and
   // lowered_faces stay 0 (no rebuilds inside a step; the per-face fallback of the reconstruction
   // is not counted).
@@ -143,9 +144,8 @@ class PairwiseForm final : public Form<D> {
   // Per mirror, the planes it reflects across (entry k used when its bit k is set).
   std::vector<Vec<D>> planes_;
   std::vector<double> h_;  // spacings of the step
-  std::vector<double> radii_;
   std::vector<Vec<D>> sources_;  // particles then mirrors: at the step's start, at y in stable_dt
-  NeighborSearch<D> search_;
+  PairSearch<D> pair_search_;  // the candidates, lists reused within the skin
   NeighborList candidates_;
   PairwiseScratch<D> scratch_;  // the step's pairs, the rates, the mirrors at y (mirror_x)
   std::vector<double> kernel_scale_;

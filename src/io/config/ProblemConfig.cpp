@@ -403,6 +403,12 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   sch.require(p.scheme.shear_dissipation >= 0.0 && p.scheme.shear_dissipation <= 2.0, "shear_dissipation",
               "must be in [0, 2]");
   conservative_multid(p.scheme.shear_dissipation > 0.0, "shear_dissipation", "a nonzero value");
+  p.scheme.neighbor_skin = sch.number(
+      "neighbor_skin", 0.2,
+      "Conservative form, 2D/3D: the candidate lists are searched within (1 + skin) times each particle's radius "
+      "and reused, filtered exactly, until a particle may have moved into reach (the same candidates as a search "
+      "every step; 0: search every step).");
+  sch.require(p.scheme.neighbor_skin >= 0.0 && p.scheme.neighbor_skin <= 2.0, "neighbor_skin", "must be in [0, 2]");
 
   const Section tim = root.required_table("time");
   p.time.integrator = tim.choice("integrator", integrator_names(), "native", "Time integrator.");
