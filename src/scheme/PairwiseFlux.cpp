@@ -48,6 +48,7 @@ class Faces {
     s_.Z.resize(n);
     s_.impedance.resize(o_.shear_dissipation > 0.0 ? n : 0);
     s_.faces.resize(s_.face_count);
+    s_.weights.resize(s_.pairs.indices.size());
     s_.shears.resize(o_.shear_dissipation > 0.0 ? s_.face_count : 0);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
     for (std::int64_t i = 0; i < n; ++i) fit(static_cast<std::size_t>(i), q != ConservativeOrder::First);
@@ -99,10 +100,11 @@ class Faces {
     Matrix E = Matrix::Zero();
     Vec<D> gV = Vec<D>::Zero(), gP = Vec<D>::Zero();
     Matrix gu = Matrix::Zero();
-    for (Index jj : s_.pairs.of(i)) {
-      const Site b = site(static_cast<std::size_t>(jj));
+    for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
+      const Site b = site(static_cast<std::size_t>(s_.pairs.indices[k]));
       const Vec<D> d = box_.displacement(a.x, b.x);
       const double w = weight(a, b, d);
+      s_.weights[k] = w;
       E += w * d * d.transpose();
       gV += w * (b.V - a.V) * d;
       gP += w * (b.P - a.P) * d;
@@ -175,14 +177,15 @@ class Faces {
   }
 
   // All of face() but the slopes and the flux: the geometry and shear in f, the rest in w; with
-  // w.reconstructed, the slope problems of lo and hi in slopes[0] and [1].
-  bool face_work(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f, FaceWork& w,
-                 SlopeProblem* slopes) const {
+  // w.reconstructed, the slope problems of lo and hi in slopes[0] and [1]. `known_weight`: the
+  // pair's weight from fit() (the same bits: displacements and weights are symmetric), or null.
+  bool face_work(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f, FaceWork& w, SlopeProblem* slopes,
+                 const double* known_weight = nullptr) const {
     // A face of a particle marked in s.first_order is reconstructed at first order on both sides.
     if (!s_.first_order.empty() && (s_.first_order[lo] || s_.first_order[source(hi)])) q = ConservativeOrder::First;
     const Site a = site(lo), b = site(hi);
     const Vec<D> d = box_.displacement(a.x, b.x);
-    const double weight_ab = weight(a, b, d);
+    const double weight_ab = known_weight ? *known_weight : weight(a, b, d);
     if (weight_ab == 0.0) return false;
     f.A = weight_ab * (a.vol * (s_.E_inv[lo] * d) + b.vol * (reflect_matrix(hi, s_.E_inv[source(hi)]) * d));
     f.area = f.A.norm();
@@ -250,7 +253,7 @@ class Faces {
       const Index id = s_.face_of[k];
       FaceWork w;
       SlopeProblem problems[2];
-      if (!face_work(i, j, q, f, w, problems)) {
+      if (!face_work(i, j, q, f, w, problems, &s_.weights[k])) {
         s_.faces[id].A.setZero();
         continue;
       }
@@ -451,6 +454,7 @@ void release_faces(PairwiseScratch<D>& s) {
   std::vector<PairFace<D>>().swap(s.faces);
   std::vector<PairShear<D>>().swap(s.shears);
   std::vector<Index>().swap(s.face_of);
+  std::vector<double>().swap(s.weights);
 }
 
 }  // namespace

@@ -142,6 +142,7 @@ struct PairwiseScratch {
   std::vector<Index> face_of;
   std::size_t face_count = 0;
   std::vector<PairFace<D>> faces;    // at the stage
+  std::vector<double> weights;       // w_ij at the stage, per position in `pairs`
   std::vector<PairShear<D>> shears;  // with shear dissipation only: of `faces`
   std::vector<double> h;     // local spacing at the step's start
   std::vector<Matrix> E_inv; // E_i^-1 at the stage's positions
