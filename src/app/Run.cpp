@@ -12,6 +12,7 @@
 #include "io/output/Json.hpp"
 #include "io/output/Snapshot.hpp"
 #include "io/output/Xdmf.hpp"
+#include "reference/Conservation.hpp"
 #include "reference/ErrorNorms.hpp"
 #include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
@@ -518,6 +519,39 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   return tot;
 }
 
+// |momentum(end) - momentum(start)| over the larger sum m |u| of the two (0 for a fluid at rest).
+template <int D>
+double momentum_change(const Totals<D>& start, const Totals<D>& end) {
+  const double scale = std::max(start.momentum_scale, end.momentum_scale);
+  return scale > 0.0 ? (end.momentum - start.momentum).norm() / scale : 0.0;
+}
+
+// summary.json "conservation": the totals at the start and end of the run (reference/Conservation.hpp).
+template <int D>
+JsonValue conservation_json(const Totals<D>& start, const Totals<D>& end) {
+  auto scalar = [](double a, double b) {
+    JsonValue v = JsonValue::object();
+    v["start"] = a;
+    v["end"] = b;
+    v["relative_change"] = relative_change(a, b);
+    return v;
+  };
+  auto vector = [](const Vec<D>& x) {
+    JsonValue v = JsonValue::array();
+    for (int k = 0; k < D; ++k) v.push_back(x[k]);
+    return v;
+  };
+  JsonValue c = JsonValue::object();
+  c["mass"] = scalar(start.mass, end.mass);
+  JsonValue momentum = JsonValue::object();
+  momentum["start"] = vector(start.momentum);
+  momentum["end"] = vector(end.momentum);
+  momentum["change_over_scale"] = momentum_change(start, end);
+  c["momentum"] = momentum;
+  c["energy"] = scalar(start.energy, end.energy);
+  return c;
+}
+
 template <int D>
 int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   const auto t_start = Clock::now();
@@ -530,6 +564,7 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
 
   RunOutput<D> out(spec, dir, scene.materials);
   if (spec.output.initial_snapshot) out.snapshot(p, 0.0, 0);
+  const Totals<D> totals_start = totals(p, scene.materials);
   const LoopTotals tot = spec.time.integrator == "arkode" ? arkode_loop<D>(spec, scene, out) : native_loop<D>(spec, scene, out);
   const double t = tot.t;
 
@@ -585,6 +620,8 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
       inactive_line += fmt::format("{}{}", inactive_line.empty() ? "; not needed: " : ", ", c.name);
   }
   summary["components"] = components;
+  const Totals<D> totals_end = totals(p, scene.materials);
+  summary["conservation"] = conservation_json<D>(totals_start, totals_end);
   summary["errors"] = errors;
   summary["reference"] = reference_name.empty() ? JsonValue() : JsonValue(reference_name);
   write_json_file(dir / "summary.json", summary);
@@ -599,13 +636,16 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
                "%s: %s at t = %.9g after %ld steps (%lld rhs evaluations, %lld rejected), %zu particles\n"
                "  wall %.3g s (%soutput %.3g, reference %.3g), %.3g particle-updates/s\n"
                "  components: %s%s\n"
-               "  invalid states: %lld lowered to first order, %lld kept old state\n  %s\n  summary: %s\n",
+               "  invalid states: %lld lowered to first order, %lld kept old state\n"
+               "  conservation: energy %.6g -> %.6g (relative change %.3g), momentum change %.3g of sum m|u|\n"
+               "  %s\n  summary: %s\n",
                spec.name.c_str(), tot.failure.empty() ? "finished" : "FAILED", t, tot.steps,
                static_cast<long long>(tot.rhs_evaluations), static_cast<long long>(tot.rejected_steps), n, wall,
                timing_line.c_str(), out.seconds(), t_reference, updates_per_second, active_line.c_str(),
                inactive_line.c_str(),
                static_cast<long long>(tot.lowered_to_first_order), static_cast<long long>(tot.kept_old_state),
-               errors_line.c_str(), (dir / "summary.json").c_str());
+               totals_start.energy, totals_end.energy, relative_change(totals_start.energy, totals_end.energy),
+               momentum_change(totals_start, totals_end), errors_line.c_str(), (dir / "summary.json").c_str());
   if (!tot.failure.empty()) {
     std::fprintf(stderr, "lpm: error: %s\n", tot.failure.c_str());
     return 1;

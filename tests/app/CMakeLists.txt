@@ -9,3 +9,8 @@ add_test(NAME every_problem_every_integrator
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/integrator_table.py --smoke
                  --lpm $<TARGET_FILE:lpm> --output-dir ${CMAKE_CURRENT_BINARY_DIR}/integrator_smoke)
 set_tests_properties(every_problem_every_integrator PROPERTIES LABELS fast)
+# Total mass and energy of every shipped shock and free-surface problem without outflow sides
+# (summary.json "conservation"), at coarse spacings.
+add_test(NAME conservation_totals COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_conservation.py
+         $<TARGET_FILE:lpm> ${PROJECT_SOURCE_DIR})
+set_tests_properties(conservation_totals PROPERTIES LABELS fast)

@@ -203,7 +203,10 @@ TEST_CASE("gas ball expanding into vacuum: the front lags theory by O(h^(1/6)), 
   }
   std::vector<double> lag3;
   for (double h : {0.2, 0.1, 0.05}) {
-    const Run b = run<3>("vacuum_ball_3d.toml", overrides(h));
+    // The particle form (the shipped file uses the flux form): the figures above are its.
+    std::vector<std::string> particle_form = overrides(h);
+    particle_form.push_back("scheme.form=particle");
+    const Run b = run<3>("vacuum_ball_3d.toml", particle_form);
     CHECK(b.invalid == 0);
     lag3.push_back(front_lag(b, t_end));
     WARN(fmt::format("3D h = {}: {} particles, {} surface, {} steps, lag {:.4f}; mean surface displacement {:.4f}, "
