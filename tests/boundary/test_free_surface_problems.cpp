@@ -226,3 +226,32 @@ TEST_CASE("gas ball expanding into vacuum: the front lags theory by O(h^(1/6)), 
     CHECK(order <= 1.0 / 6 + 0.05);
   }
 }
+
+// Issue 17's 3D precursor. A ball whose vacuum pressure equals its own pressure is in equilibrium:
+// both forms keep it at rest (the particle form exactly, the flux form to round-off).
+TEST_CASE("gas ball at its own vacuum pressure stays at rest, both forms", "[freesurface]") {
+  for (const char* form : {"particle", "conservative"}) {
+    const Run b = run<3>("vacuum_ball_3d.toml", {"particles.spacing=0.2", "boundary.vacuum_pressure=1.0",
+                                                fmt::format("scheme.form={}", form), "time.end_time=0.5",
+                                                "output.times=[0.5]"});
+    INFO(form);
+    double worst = 0.0;
+    for (double P : b.P) worst = std::max(worst, std::abs(P - 1.0));
+    CHECK(worst < 1e-12);  // round-off of the flux form's face sums: 2.4e-15 measured
+    CHECK(b.steps > 2);
+  }
+}
+
+// The expanding ball must not raise the pressure anywhere above P0 = 1: the undisturbed gas
+// ahead of the rarefaction head stays at P0 (the 1D spherical run: 1 + 2e-9). Both 3D forms do
+// (max P 1.047 flux form, 1.049 particle form at t = 0.1, h = 0.1): a known failure, tagged so
+// that it runs and reports, and so that fixing it makes the tag fail and be removed. The flux
+// form's cause is in docs/accuracy.md: the open faces of the particles one and two layers inside
+// the surface point inward, and at the vacuum pressure a uniform P0 pushes them inward by P0 B_i.
+TEST_CASE("gas ball expanding into vacuum keeps P <= P0 (known failure, issue 17)", "[freesurface][!shouldfail]") {
+  for (const char* form : {"conservative", "particle"}) {
+    const Run b = run<3>("vacuum_ball_3d.toml", {"particles.spacing=0.1", fmt::format("scheme.form={}", form)});
+    INFO(form);
+    CHECK(*std::max_element(b.P.begin(), b.P.end()) <= 1.005);  // the issue's goal: 0.5 % above P0
+  }
+}
