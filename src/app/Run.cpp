@@ -687,6 +687,7 @@ FormOptions form_options(const ProblemSpec& spec) {
   o.kernel_volumes = spec.scheme.volume_update == "kernel";
   o.shear_dissipation = spec.scheme.shear_dissipation;
   o.neighbor_skin = spec.scheme.neighbor_skin;
+  o.surface_closure = spec.scheme.surface_closure;
   o.positivity_cfl = spec.time.cfl;
   return o;
 }
@@ -698,6 +699,7 @@ NativeOptions native_options(const ProblemSpec& spec) {
   opt.kernel_volumes = spec.scheme.volume_update == "kernel";
   opt.shear_dissipation = spec.scheme.shear_dissipation;
   opt.neighbor_skin = spec.scheme.neighbor_skin;
+  opt.surface_closure = spec.scheme.surface_closure;
   opt.volume = opt.kernel_volumes ? VolumeUpdate::Mass : volume_update_from_name(spec.scheme.volume_update);
   opt.conservative = spec.scheme.form == "conservative";
   opt.search = search_method_from_name(spec.scheme.neighbor_search);

@@ -60,6 +60,7 @@ std::unique_ptr<Form<D>> make_form(const FormOptions& o, const Box<D>& box, cons
       p.kernel_volumes = o.kernel_volumes;
       p.shear_dissipation = o.shear_dissipation;
       p.neighbor_skin = o.neighbor_skin;
+      p.surface_closure = o.surface_closure;
       return std::make_unique<PairwiseForm<D>>(box, boundary, std::move(materials), initial, p, o.positivity_cfl);
     }
   }

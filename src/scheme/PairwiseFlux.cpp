@@ -23,6 +23,11 @@ double wendland(double q) {
 
 bool valid(const Eos& eos, const FaceState& s) { return is_valid_state(eos, s.P, s.V) && std::isfinite(s.u); }
 
+// The surface closure's conjugate-gradient iterations: at most this many, until the residual is
+// below the tolerance times the band's open faces (2-norm, each component).
+constexpr int kClosureIterations = 200;
+constexpr double kClosureTolerance = 1e-6;
+
 template <int D>
 class Faces {
  public:
@@ -54,6 +59,7 @@ class Faces {
     for (std::int64_t i = 0; i < n; ++i) fit(static_cast<std::size_t>(i), q != ConservativeOrder::First);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
     for (std::int64_t i = 0; i < n; ++i) lower_faces(static_cast<std::size_t>(i), q);
+    if (o_.surface_closure) close_band(q);
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
     for (std::int64_t i = 0; i < n; ++i) gather(static_cast<std::size_t>(i), q);
   }
@@ -178,16 +184,17 @@ class Faces {
 
   // All of face() but the slopes and the flux: the geometry and shear in f, the rest in w; with
   // w.reconstructed, the slope problems of lo and hi in slopes[0] and [1]. `known_weight`: the
-  // pair's weight from fit() (the same bits: displacements and weights are symmetric), or null.
+  // pair's weight from fit() (the same bits: displacements and weights are symmetric), or null;
+  // `given_area`: the area vector to use instead of the pair's own (the surface closure's).
   bool face_work(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f, FaceWork& w, SlopeProblem* slopes,
-                 const double* known_weight = nullptr) const {
+                 const double* known_weight = nullptr, const Vec<D>* given_area = nullptr) const {
     // A face of a particle marked in s.first_order is reconstructed at first order on both sides.
     if (!s_.first_order.empty() && (s_.first_order[lo] || s_.first_order[source(hi)])) q = ConservativeOrder::First;
     const Site a = site(lo), b = site(hi);
     const Vec<D> d = box_.displacement(a.x, b.x);
     const double weight_ab = known_weight ? *known_weight : weight(a, b, d);
     if (weight_ab == 0.0) return false;
-    f.A = weight_ab * (a.vol * (s_.E_inv[lo] * d) + b.vol * (reflect_matrix(hi, s_.E_inv[source(hi)]) * d));
+    f.A = given_area ? *given_area : area_of(a, b, lo, hi, d, weight_ab);
     f.area = f.A.norm();
     if (!(f.area > 0.0)) return false;
     f.n = f.A / f.area;
@@ -221,6 +228,19 @@ class Faces {
     return true;
   }
 
+  // The area vector of the pair (lo, hi) at displacement d with weight w (see the header).
+  Vec<D> area_of(const Site& a, const Site& b, std::size_t lo, std::size_t hi, const Vec<D>& d, double w) const {
+    return w * (a.vol * (s_.E_inv[lo] * d) + b.vol * (reflect_matrix(hi, s_.E_inv[source(hi)]) * d));
+  }
+
+  // Whether the surface closure corrects the face of (i, j): both in the closure (a surface
+  // particle or in the band), not both on the surface. Those faces get their flux in close_band.
+  bool closed_pair(std::size_t i, std::size_t j) const {
+    const std::size_t n = p_.size();
+    return o_.surface_closure && j < n && i < n && s_.near_surface[i] >= 1 && s_.near_surface[j] >= 1 &&
+           (s_.near_surface[i] >= 2 || s_.near_surface[j] >= 2);
+  }
+
   // The reconstructed face states of w's Riemann problem from the slopes of lo and hi.
   static void finish(FaceWork& w, const std::array<double, 3>* slopes) {
     w.problem.left = face_state(w.problem.left, slopes[0], *w.problem.left_eos);
@@ -251,6 +271,11 @@ class Faces {
       const std::size_t j = static_cast<std::size_t>(s_.pairs.indices[k]);
       if (j < i) continue;
       const Index id = s_.face_of[k];
+      if (closed_pair(i, j)) {  // the area vector only: close_band corrects it and adds the flux
+        const Site a = site(i), b = site(j);
+        s_.faces[id].A = area_of(a, b, i, j, box_.displacement(a.x, b.x), s_.weights[k]);
+        continue;
+      }
       FaceWork w;
       SlopeProblem problems[2];
       if (!face_work(i, j, q, f, w, problems, &s_.weights[k])) {
@@ -277,6 +302,132 @@ class Faces {
     row.fluxes.resize(row.problems.size());
     lagrangian_riemann_batch(row.problems, row.fluxes);
     for (std::size_t k = 0; k < row.ids.size(); ++k) s_.faces[row.ids[k]].flux = row.fluxes[k];
+  }
+
+  // Surface closure (PairwiseOptions::surface_closure): the faces of the band, the particles one
+  // and two pairs inside the free surface (near_surface 2, 3), are corrected to close,
+  //   A'_ij = A_ij + w_ij (g_j - g_i)   over the pairs within band and surface particles,
+  // with g = 0 on the surface particles and, on the band, the solution of
+  //   sum_j w_ij (g_j - g_i) = B_i = -sum_j A_ij,
+  // by conjugate gradients (serial: independent of the thread count). The correction is
+  // antisymmetric, so the exchanges still cancel; the band's open faces move to the surface
+  // particles, which carry the vacuum pressure. The changed faces are recomputed with their new
+  // area vectors.
+  void close_band(ConservativeOrder q) {
+    const std::size_t n = p_.size();
+    auto& band = s_.band;
+    band.clear();
+    for (std::size_t i = 0; i < n; ++i)
+      if (s_.near_surface[i] >= 2) band.push_back(static_cast<Index>(i));
+    if (band.empty()) return;
+    s_.band_slot.assign(n, -1);
+    for (std::size_t b = 0; b < band.size(); ++b) s_.band_slot[band[b]] = static_cast<Index>(b);
+    const std::int64_t m = static_cast<std::int64_t>(band.size());
+    // Open faces of the band from the stored faces (a pair without a stored face is left as it is).
+    s_.band_open.assign(band.size(), Vec<D>::Zero());
+    s_.band_g.assign(band.size(), Vec<D>::Zero());
+    auto in_closure = [&](Index j) { return j < static_cast<Index>(n) && s_.near_surface[j] >= 1; };
+#pragma omp parallel for schedule(static) if (m >= kMinParallelParticles)
+    for (std::int64_t b = 0; b < m; ++b) {
+      const std::size_t i = static_cast<std::size_t>(band[b]);
+      Vec<D> open = Vec<D>::Zero();
+      for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
+        const Index id = s_.face_of[k];
+        if (id < 0) continue;
+        const Index j = s_.pairs.indices[k];
+        open -= static_cast<std::size_t>(j) > i ? s_.faces[id].A : Vec<D>(-s_.faces[id].A);
+      }
+      s_.band_open[b] = open;
+    }
+    // L g = -B with (L g)_i = g_i sum_j w_ij - sum_{j in band} w_ij g_j (j over the band and the
+    // surface particles, g = 0 on the latter): symmetric positive definite, solved by conjugate
+    // gradients, the D components side by side, serially so that the sums do not depend on the
+    // thread count. The band's pairs within the closure first, as (slot, weight) rows.
+    auto& row_start = s_.band_row;
+    auto& row_slot = s_.band_col;
+    auto& row_weight = s_.band_weight;
+    std::vector<double>& diagonal = s_.band_diagonal;
+    row_start.assign(1, 0);
+    row_slot.clear();
+    row_weight.clear();
+    diagonal.assign(band.size(), 0.0);
+    for (std::size_t b = 0; b < band.size(); ++b) {
+      const std::size_t i = static_cast<std::size_t>(band[b]);
+      for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
+        const Index j = s_.pairs.indices[k];
+        if (s_.face_of[k] < 0 || !in_closure(j)) continue;
+        diagonal[b] += s_.weights[k];
+        if (s_.band_slot[j] >= 0) {
+          row_slot.push_back(s_.band_slot[j]);
+          row_weight.push_back(s_.weights[k]);
+        }
+      }
+      row_start.push_back(static_cast<Index>(row_slot.size()));
+    }
+    const std::size_t nb = band.size();
+    std::vector<Vec<D>> x(nb, Vec<D>::Zero()), r(nb), d(nb), Ld(nb);
+    Vec<D> rr = Vec<D>::Zero();
+    for (std::size_t b = 0; b < nb; ++b) {
+      r[b] = diagonal[b] > 0.0 ? Vec<D>(-s_.band_open[b]) : Vec<D>(Vec<D>::Zero());  // no closure pair: nothing to correct
+      d[b] = r[b];
+      rr += r[b].cwiseProduct(r[b]);
+    }
+    const Vec<D> target = kClosureTolerance * kClosureTolerance * rr;
+    for (int iteration = 0; iteration < kClosureIterations && (rr.array() > target.array()).any(); ++iteration) {
+      Vec<D> dLd = Vec<D>::Zero();
+      for (std::size_t b = 0; b < nb; ++b) {
+        Vec<D> sum = diagonal[b] * d[b];
+        for (Index e = row_start[b]; e < row_start[b + 1]; ++e) sum -= row_weight[e] * d[row_slot[e]];
+        Ld[b] = sum;
+        dLd += d[b].cwiseProduct(sum);
+      }
+      // A converged component (or one without a right-hand side) stops moving.
+      Vec<D> alpha = Vec<D>::Zero();
+      for (int c = 0; c < D; ++c)
+        if (rr[c] > target[c] && dLd[c] > 0.0) alpha[c] = rr[c] / dLd[c];
+      Vec<D> rr_next = Vec<D>::Zero();
+      for (std::size_t b = 0; b < nb; ++b) {
+        x[b] += alpha.cwiseProduct(d[b]);
+        r[b] -= alpha.cwiseProduct(Ld[b]);
+        rr_next += r[b].cwiseProduct(r[b]);
+      }
+      Vec<D> beta = Vec<D>::Zero();
+      for (int c = 0; c < D; ++c)
+        if (rr[c] > 0.0) beta[c] = rr_next[c] / rr[c];
+      for (std::size_t b = 0; b < nb; ++b) d[b] = r[b] + beta.cwiseProduct(d[b]);
+      rr = rr_next;
+    }
+    for (std::size_t b = 0; b < nb; ++b) s_.band_g[b] = x[b];
+    // The corrected faces, each once from its lower particle's row (a surface particle's faces
+    // with the band are corrected from the band particle's row when it is the lower one, and from
+    // the surface particle's row otherwise).
+    auto g_of = [&](Index j) { return s_.band_slot[j] >= 0 ? s_.band_g[s_.band_slot[j]] : Vec<D>(Vec<D>::Zero()); };
+#pragma omp parallel for schedule(static) if (static_cast<std::int64_t>(n) >= kMinParallelParticles)
+    for (std::int64_t ii = 0; ii < static_cast<std::int64_t>(n); ++ii) {
+      const std::size_t i = static_cast<std::size_t>(ii);
+      if (!in_closure(static_cast<Index>(i))) continue;
+      Face f;
+      for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
+        const Index j = s_.pairs.indices[k];
+        const Index id = s_.face_of[k];
+        if (static_cast<std::size_t>(j) < i || id < 0 || !closed_pair(i, static_cast<std::size_t>(j))) continue;
+        const Vec<D> A = s_.faces[id].A + s_.weights[k] * (g_of(j) - g_of(static_cast<Index>(i)));
+        FaceWork w;
+        SlopeProblem problems[2];
+        if (!face_work(i, static_cast<std::size_t>(j), q, f, w, problems, &s_.weights[k], &A)) {
+          s_.faces[id].A.setZero();
+          continue;
+        }
+        if (w.reconstructed) {
+          std::array<double, 3> slopes[2];
+          characteristic_slopes(problems, q, o_.limiter, slopes);
+          finish(w, slopes);
+        }
+        s_.faces[id] = {f.A, lagrangian_riemann(w.problem.left, *w.problem.left_eos, w.problem.right,
+                                                *w.problem.right_eos)};
+        if (!s_.shears.empty()) s_.shears[id] = {f.shear, f.work};
+      }
+    }
   }
 
   // Stored face `id` in full; false for no face. area and n are computed as face() does.

@@ -117,6 +117,7 @@ struct PairwiseOptions {
   bool kernel_volumes = false;   // V from the kernel sums of the positions instead of the volume fluxes
   double shear_dissipation = 0.0;  // alpha of the tangential face force (see above); 0: none
   double neighbor_skin = 0.0;      // f of the reused candidate lists (PairSearch); 0: searched every step
+  bool surface_closure = false;    // close the faces of the particles inside a free surface (see the .cpp)
 };
 
 // The face between particles lo < hi (hi may be a mirror) at a stage, kept for both sides.
@@ -158,6 +159,12 @@ struct PairwiseScratch {
   std::vector<Vec<D>> motion, w0;
   std::vector<Vec<D>> mirror_x;  // mirror positions at the stage
   std::vector<std::uint8_t> near_surface;  // 0: no; 1: a surface particle; 2, 3: one or two pairs away
+  // The surface closure's band (near_surface 2, 3), each particle's slot in it (-1: none), the
+  // band's open faces, the solution g and the diagonal of its system.
+  std::vector<Index> band, band_slot;
+  std::vector<Vec<D>> band_open, band_g;
+  std::vector<double> band_diagonal, band_weight;
+  std::vector<Index> band_row, band_col;  // the band's pairs within the closure: rows of (slot, weight)
   std::vector<Vec<D>> x0, u0, u1;  // positions and velocities at the step's start, velocities at the stage's
   std::vector<double> V0, P0, V1, P1;
   std::vector<double> omega;         // kernel sums at the stage's new positions

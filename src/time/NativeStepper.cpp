@@ -272,7 +272,7 @@ void NativeStepper<D>::step_pairs(Particles<D>& p, double dt) {
   const ConservativeOrder order = conservative_order(options_.method);
   const PairwiseOptions o{order,          options_.limiter,        options_.support,
                           options_.vacuum_pressure, options_.kernel_volumes, options_.shear_dissipation,
-                          options_.neighbor_skin};
+                          options_.neighbor_skin,   options_.surface_closure};
   const ConservativeCounters c =
       pairwise_flux_step<D>(p, materials_, box_, boundary_, images_, o, neighbors_, h_, dt, pairwise_scratch_);
   counters_.lowered_to_first_order += c.lowered_to_first_order;

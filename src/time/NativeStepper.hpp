@@ -36,6 +36,7 @@ struct NativeOptions {
   bool kernel_volumes = false;   // 2D/3D conservative form: V from kernel sums (PairwiseOptions)
   double shear_dissipation = 0.0;  // 2D/3D conservative form: tangential face force (PairwiseOptions)
   double neighbor_skin = 0.0;      // 2D/3D conservative form: skin of the reused candidate lists (PairSearch)
+  bool surface_closure = false;    // 2D/3D conservative form: close the faces inside free surfaces (PairwiseOptions)
   bool conservative = false;     // flux form instead of sweeps: scheme/Conservative1D.hpp (1D), PairwiseFlux.hpp (2D, 3D)
 };
 

@@ -49,6 +49,8 @@ FormOptions conservative_options(const ProblemSpec& spec) {
   o.vacuum_pressure = spec.vacuum_pressure;
   o.kernel_volumes = spec.scheme.volume_update == "kernel";
   o.shear_dissipation = spec.scheme.shear_dissipation;
+  o.neighbor_skin = spec.scheme.neighbor_skin;
+  o.surface_closure = spec.scheme.surface_closure;
   o.positivity_cfl = spec.time.cfl;  // as app/Run.cpp sets it
   return o;
 }

@@ -412,6 +412,11 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
       "and reused, filtered exactly, until a particle may have moved into reach (the same candidates as a search "
       "every step; 0: search every step).");
   sch.require(p.scheme.neighbor_skin >= 0.0 && p.scheme.neighbor_skin <= 2.0, "neighbor_skin", "must be in [0, 2]");
+  p.scheme.surface_closure = sch.boolean(
+      "surface_closure", false,
+      "Conservative form, 2D/3D: correct the faces of the particles one and two pairs inside a free surface so "
+      "that they close, moving their open faces to the surface particles (antisymmetric: conservation kept). "
+      "Ignored by the particle form and in 1D, so that a file that sets it can switch forms by --set.");
 
   const Section tim = root.required_table("time");
   p.time.integrator = tim.choice("integrator", integrator_names(), "native", "Time integrator.");
