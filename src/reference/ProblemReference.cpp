@@ -7,6 +7,7 @@
 #include <memory>
 #include <numbers>
 
+#include "reference/FreeSurfaceAcoustics.hpp"
 #include "reference/GridSolver.hpp"
 #include "reference/Noh.hpp"
 #include "reference/Sedov.hpp"
@@ -38,6 +39,51 @@ ReferenceState<D> radial_state(const PrimitiveState& s, const Vec<D>& d) {
   return {s.rho, s.p, r > 0 ? Vec<D>(d * (s.u / r)) : Vec<D>(Vec<D>::Zero())};
 }
 
+// Linear acoustics of a disk or ball with a free surface (reference/FreeSurfaceAcoustics.hpp): a
+// Gaussian pulse centred in a disk (2D) or sphere (3D) at rest, with the vacuum pressure equal to
+// the undisturbed pressure. With reference.kind = "exact" at any amplitude; with "auto" when the
+// amplitude is below 1e-3 of rho c^2 (the linear regime: the disk at amplitude 10 has
+// 2.4e-4; the shipped 1000 has 2.4e-2). nullopt otherwise.
+template <int D>
+std::optional<ReferenceSolution<D>> free_surface_reference(const ProblemSpec& spec, double t) {
+  const std::string& want = spec.reference.kind;
+  const FluidSpec& f = spec.fluids[0];
+  const InitialSpec& in = f.initial;
+  const ShapeSpec& g = f.geometry;
+  // 2D disk, 3D sphere, or the radial 1D line [0, R] (cylindrical: the disk, spherical: the ball).
+  const int alpha = spec.geometry_alpha;
+  const bool radial = D == 1 && alpha >= 1 && g.kind == "line" && g.lo.size() == 1 && g.lo[0] == 0.0;
+  const bool round = (D == 2 && g.kind == "disk") || (D == 3 && g.kind == "sphere") || radial;
+  const bool at_rest = std::all_of(in.state.velocity.begin(), in.state.velocity.end(), [](double v) { return v == 0.0; });
+  const bool centred = radial ? std::all_of(in.center.begin(), in.center.end(), [](double v) { return v == 0.0; })
+                              : g.center == in.center;
+  if (!(in.kind == "gaussian_pulse" && round && at_rest && centred && spec.vacuum_pressure == in.state.pressure))
+    return std::nullopt;
+  const int dimension = radial ? alpha + 1 : D;
+  const double radius = radial ? g.hi[0] : g.radius;
+  const double rho0 = in.state.density, P0 = in.state.pressure;
+  const double c = sound_speed(f.eos, P0, 1.0 / rho0);
+  if (want == "auto" && !(std::abs(in.amplitude) <= 1e-3 * rho0 * c * c)) return std::nullopt;
+  if (want != "auto" && want != "exact") return std::nullopt;
+  const double amplitude = in.amplitude, width = in.width;
+  auto modes = std::make_shared<FreeSurfaceAcoustics>(free_surface_acoustics(
+      dimension, radius, rho0, c, [&](double r) { return amplitude * std::exp(-width * r * r); }));
+  const Vec<D> center = radial ? Vec<D>(Vec<D>::Zero()) : to_vec<D>(g.center);
+  ReferenceSolution<D> ref;
+  ref.name = "linear_acoustics_free_surface";
+  // The initial density is uniform under the pressure pulse: besides the sound, a stationary
+  // entropy perturbation -p0 / c^2 of the density (it moves with the fluid, by O(amplitude)).
+  ref.at = [modes, center, rho0, P0, c, t, amplitude, width](const Vec<D>& x) {
+    const Vec<D> d = x - center;
+    const double r = d.norm();
+    const AcousticState s = acoustic_state(*modes, r, t);
+    const double p0 = amplitude * std::exp(-width * r * r);
+    return ReferenceState<D>{rho0 + (s.pressure - p0) / (c * c), P0 + s.pressure,
+                             r > 0 ? Vec<D>(d * (s.radial_velocity / r)) : Vec<D>(Vec<D>::Zero())};
+  };
+  return ref;
+}
+
 }  // namespace
 
 template <int D>
@@ -56,6 +102,9 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
   bool free_side = false;
   for (int k = 0; k < spec.dimension; ++k)
     for (BoundaryKind b : spec.boundary[k]) free_side = free_side || b == BoundaryKind::FreeSurface;
+  if (free_side) {
+    if (auto acoustic = free_surface_reference<D>(spec, t)) return acoustic;
+  }
   if (free_side && !(spec.fluids.size() == 1 && spec.fluids[0].initial.kind == "noh")) {
     if (want == "auto") return std::nullopt;
     throw ConfigError(fmt::format("{}: reference.kind: \"{}\" is not available with a free surface", spec.path, want));

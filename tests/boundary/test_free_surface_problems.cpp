@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 
 #include "app/Run.hpp"
+#include "reference/ProblemReference.hpp"
 #include "scene/Setup.hpp"
 #include "time/NativeStepper.hpp"
 
@@ -274,4 +275,37 @@ TEST_CASE("gas ball expanding into vacuum keeps P <= P0, particle form (known fa
           "[freesurface][!shouldfail]") {
   const Run b = run<3>("vacuum_ball_3d.toml", {"particles.spacing=0.1", "scheme.form=particle"});
   CHECK(*std::max_element(b.P.begin(), b.P.end()) <= 1.005);  // the issue's goal: 0.5 % above P0
+}
+
+// The 1D cylindrical disk (the reference the 2D disk tests use) at amplitude 10 against linear
+// acoustics with P = 0 at the surface (reference/FreeSurfaceAcoustics.hpp), one crossing
+// 2R / c = 9.76e-3 after the start. Measured L1(P) (the summary's, volume-weighted) 2.20e-2,
+// 1.09e-2, 5.41e-3 at h = 0.01, 0.005, 0.0025: order 1.0 once the pulse has met the surface,
+// where before it (t = 2.44e-3) the errors are 1.0e-3, 5.8e-4, 5.0e-4 down to the linear
+// theory's own error at this amplitude (5e-4; 5e-6 at amplitude 1). First order is the free
+// surface's, and what this test holds it to; the method's second order is not reached there.
+TEST_CASE("1D cylindrical disk at small amplitude against linear acoustics: first order after the surface",
+          "[freesurface]") {
+  const double t = 2.0 / std::sqrt(6.0 * 7000.0);
+  std::vector<double> errors;
+  for (double h : {0.01, 0.005, 0.0025}) {
+    const std::vector<std::string> o{fmt::format("particles.spacing={}", h), "fluid.0.initial.amplitude=10.0",
+                                     fmt::format("time.end_time={}", t), "output.interval=1",
+                                     "output.progress_seconds=0", "reference.kind=exact"};
+    const Run r = run<1>("liquid_disk_radial_1d.toml", o);
+    const ProblemSpec spec = read_problem(std::string(LPM_SOURCE_DIR) + "/problems/liquid_disk_radial_1d.toml", o);
+    const auto ref = make_reference<1>(spec, t);
+    REQUIRE(ref);
+    CHECK(ref->name == "linear_acoustics_free_surface");
+    double sum = 0.0;
+    for (std::size_t i = 0; i < r.r.size(); ++i) sum += std::abs(r.P[i] - ref->at(Vec<1>(r.r[i])).pressure);
+    errors.push_back(sum / static_cast<double>(r.r.size()));
+    WARN(fmt::format("h = {}: mean |P - P_linear| {:.3e} of amplitude 10", h, errors.back()));
+  }
+  for (std::size_t k = 1; k < errors.size(); ++k) {
+    const double order = std::log2(errors[k - 1] / errors[k]);
+    INFO("order " << order);
+    CHECK(order >= 0.9);
+  }
+  CHECK(errors.back() < 0.025);  // 0.0188 measured (the particle mean here: 7.6e-2, 3.8e-2, 1.9e-2)
 }
