@@ -1,4 +1,5 @@
 #include "app/Run.hpp"
+#include "app/Stop.hpp"
 
 #include <fmt/format.h>
 
@@ -114,6 +115,7 @@ struct LoopTotals {
   long steps = 0;
   std::int64_t rhs_evaluations = 0, rejected_steps = 0, lowered_to_first_order = 0, kept_old_state = 0;
   std::string failure;
+  std::string interrupted;  // why the run stopped early on request (app/Stop.hpp), or empty
   double loop_seconds = 0.0;                            // time in the step loop, for particle updates/s
   std::vector<std::pair<std::string, double>> timings;  // seconds per component of the loop
   JsonValue extra = JsonValue::object();                // integrator-specific statistics for summary.json
@@ -272,6 +274,7 @@ class SurfaceSeries {
       sum += r, lo = std::min(lo, r), hi = std::max(hi, r);
     }
     std::fprintf(file_, "%.17g,%.17g,%.17g,%.17g,%zu\n", t, sum / double(surface.size()), lo, hi, surface.size());
+    std::fflush(file_);  // a killed run leaves whole rows
   }
 
  private:
@@ -282,7 +285,7 @@ class SurfaceSeries {
 
 // The native LP stepper: CFL (or fixed) steps, shortened to land on output times.
 template <int D>
-LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out) {
+LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out, StopConditions& stop) {
   NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
   Particles<D>& p = scene.particles;
   LoopTotals tot;
@@ -349,6 +352,11 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
       ++next_output;
     }
     progress.report(step, t, dt);
+    if (auto why = stop.reason(); why && next_output < spec.output.times.size()) {
+      tot.interrupted = *why;
+      if (!lands) out.snapshot(p, t, step);
+      break;
+    }
   }
   if (surface.active() && tot.failure.empty()) {  // the final state's row (surface found afresh)
     const auto t0 = Clock::now();
@@ -425,7 +433,7 @@ ArkodeOptions arkode_options(const ProblemSpec& spec, std::size_t state_size) {
 // Method of lines: the problem's form (src/forms) integrated by ARKODE, landing exactly on every
 // output time. The dt history goes to DIR/dt_history.csv.
 template <int D>
-LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out) {
+LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out, StopConditions& stop) {
   Particles<D>& p = scene.particles;
   const std::unique_ptr<Form<D>> form = make_form<D>(form_options(spec), scene.box, scene.boundary, scene.materials, p);
   Form<D>& sd = *form;
@@ -447,6 +455,13 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     sys.stable_dt = [&sd, &spec](double, std::span<const double> state) { return sd.stable_dt(state, spec.time.cfl); };
   sys.check_state = [&sd](double, std::span<const double> state) {
     return static_cast<int>(std::min<std::size_t>(sd.count_invalid(state), INT_MAX));
+  };
+  sys.stop_requested = [&] {
+    if (auto why = stop.reason()) {
+      tot.interrupted = *why;
+      return true;
+    }
+    return false;
   };
   sys.begin_step = [&](double t, std::span<const double> state) {
     sd.begin_step(state);
@@ -472,6 +487,10 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     }
     if (const long bad = first_bad_particle(p, scene.materials); bad >= 0) {
       tot.failure = bad_particle_message(p, static_cast<std::size_t>(bad), steps, r.t);
+      break;
+    }
+    if (r.interrupted && r.t < t_target) {
+      out.snapshot(p, r.t, steps);
       break;
     }
     out.snapshot(p, t_target, steps);
@@ -553,7 +572,7 @@ JsonValue conservation_json(const Totals<D>& start, const Totals<D>& end) {
 }
 
 template <int D>
-int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
+int run(const ProblemSpec& spec, const std::filesystem::path& dir, double wall_seconds) {
   const auto t_start = Clock::now();
   // A scene or a reference the problem cannot have is bad input: fail before any output.
   Scene<D> scene = set_up_or_bad_input(spec, [&] { return build_scene<D>(spec); });
@@ -565,7 +584,9 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   RunOutput<D> out(spec, dir, scene.materials);
   if (spec.output.initial_snapshot) out.snapshot(p, 0.0, 0);
   const Totals<D> totals_start = totals(p, scene.materials);
-  const LoopTotals tot = spec.time.integrator == "arkode" ? arkode_loop<D>(spec, scene, out) : native_loop<D>(spec, scene, out);
+  StopConditions stop(dir, wall_seconds);
+  const LoopTotals tot = spec.time.integrator == "arkode" ? arkode_loop<D>(spec, scene, out, stop)
+                                                          : native_loop<D>(spec, scene, out, stop);
   const double t = tot.t;
 
   const auto t_errors = Clock::now();
@@ -577,8 +598,9 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
 
   JsonValue summary = JsonValue::object();
   summary["problem"] = spec.name;
-  summary["status"] = tot.failure.empty() ? "ok" : "failed";
+  summary["status"] = !tot.failure.empty() ? "failed" : !tot.interrupted.empty() ? "interrupted" : "ok";
   if (!tot.failure.empty()) summary["failure"] = tot.failure;
+  if (tot.failure.empty() && !tot.interrupted.empty()) summary["interruption"] = tot.interrupted;
   summary["dimension"] = D;
   summary["scheme"] = spec.scheme.method;
   summary["integrator"] = spec.time.integrator;
@@ -649,6 +671,11 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir) {
   if (!tot.failure.empty()) {
     std::fprintf(stderr, "lpm: error: %s\n", tot.failure.c_str());
     return 1;
+  }
+  if (!tot.interrupted.empty()) {
+    std::fprintf(stderr, "lpm: interrupted by %s at t = %.9g after %ld steps; that state is the last snapshot\n",
+                 tot.interrupted.c_str(), t, tot.steps);
+    return 3;
   }
   return 0;
 }
@@ -729,11 +756,11 @@ void write_reference_csv(const ProblemSpec& spec, double t, int points, const st
   }
 }
 
-int run_problem(const ProblemSpec& spec, const std::filesystem::path& output) {
+int run_problem(const ProblemSpec& spec, const std::filesystem::path& output, double wall_seconds) {
   switch (spec.dimension) {
-    case 1: return run<1>(spec, output);
-    case 2: return run<2>(spec, output);
-    default: return run<3>(spec, output);
+    case 1: return run<1>(spec, output, wall_seconds);
+    case 2: return run<2>(spec, output, wall_seconds);
+    default: return run<3>(spec, output, wall_seconds);
   }
 }
 

@@ -1,5 +1,7 @@
 // lpm: the command line. `lpm run`, `lpm check`, `lpm info`.
-// Exit codes: 0 success, 1 run failed (unstable, I/O), 2 bad input (problem file, --set, flags).
+// Exit codes: 0 success, 1 run failed (unstable, I/O), 2 bad input (problem file, --set, flags),
+// 3 stopped on request (SIGINT, SIGTERM, --wall-time, DIR/stop; app/Stop.hpp), 128 + signal when
+// a second signal ends it at once.
 #include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
@@ -12,6 +14,7 @@
 #include <vector>
 
 #include "app/Run.hpp"
+#include "app/Stop.hpp"
 #include "io/config/ProblemConfig.hpp"
 #include "neighbors/NeighborSearch.hpp"
 #include "scene/Lattice.hpp"
@@ -89,6 +92,10 @@ int main(int argc, char** argv) {
   run->add_option("problem", problem, "Problem file (TOML)")->required();
   run->add_option("--set", overrides, "Override a key: section.key=value (repeatable)");
   run->add_option("--output", output, "Output directory (default: output.directory of the problem)");
+  double wall_time = 0.0;
+  run->add_option("--wall-time", wall_time,
+                  "Stop cleanly after this many seconds (the step in progress ends, its snapshot is written, exit 3)")
+      ->check(CLI::PositiveNumber);
 
   auto* check = app.add_subcommand("check", "Parse and validate a problem file, print the resolved configuration");
   check->add_option("problem", problem, "Problem file (TOML)")->required();
@@ -127,7 +134,8 @@ int main(int argc, char** argv) {
       print_check(spec);
       return 0;
     }
-    return lpm::run_problem(spec, std::filesystem::path(output.empty() ? spec.output.directory : output));
+    lpm::install_stop_handlers();
+    return lpm::run_problem(spec, std::filesystem::path(output.empty() ? spec.output.directory : output), wall_time);
   } catch (const lpm::ConfigError& e) {
     std::fprintf(stderr, "lpm: error: %s\n", e.what());
     return 2;

@@ -413,6 +413,7 @@ struct ArkodeIntegrator::Impl {
         return {flag, flag_name(*calls, flag), {}, t};
       }
       t = tret;
+      if (system.stop_requested && system.stop_requested()) return {flag, flag_name(*calls, flag), {}, t, true};
     }
   }
 

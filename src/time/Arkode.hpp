@@ -34,6 +34,8 @@ struct OdeSystem {
   // step is then retried smaller, as for a recoverable rhs failure), < 0 an error. No rhs sees
   // that state before the next step, and SUNDIALS 7 accepts the step without evaluating it.
   std::function<int(double t, std::span<const double> y)> check_state;
+  // Optional: asked after every accepted step; true ends evolve_to there (EvolveResult::interrupted).
+  std::function<bool()> stop_requested;
 };
 
 // Step-size modes: fixed_dt set -> fixed steps; cfl_fixed -> every step is stable_dt(t, y) of its
@@ -83,6 +85,7 @@ struct EvolveResult {
   std::string message;    // empty on success, otherwise what went wrong and where
   double t = 0.0;         // time reached; on failure the last accepted (and admissible) time,
                           // y holding its state
+  bool interrupted = false;  // stopped at t < tout because OdeSystem::stop_requested said so
   bool ok() const { return flag >= 0; }
 };
 

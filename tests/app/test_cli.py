@@ -156,6 +156,61 @@ with tempfile.TemporaryDirectory() as tmp:
     check(r.returncode == 0 and r.stdout.strip() and (version is None or r.stdout.startswith(version)),
           f"--version prints the code version and exits 0 (got {r.returncode}: {r.stdout!r})")
 
+    # Clean stops (app/Stop.hpp): the step in progress ends, that time's snapshot and summary.json
+    # (status "interrupted") are written, exit 3; a second signal exits at once with 128 + signal,
+    # leaving no temporary file. Sod 2D at h = 0.005 runs for several seconds on one thread.
+    import signal
+    import time
+    long_run = [os.path.join(root, "problems", "sod_2d.toml"), "--set", "particles.spacing=0.005",
+                "--set", "output.progress_seconds=0"]
+    one_thread = dict(os.environ, OMP_NUM_THREADS="1")
+
+    def stopped(d, how):
+        summary = json.load(open(os.path.join(d, "summary.json")))
+        check(summary["status"] == "interrupted" and summary.get("interruption"), f"{how}: status interrupted ({summary['status']})")
+        snaps = sorted(f for f in os.listdir(d) if f.startswith("snapshot_"))
+        with h5py.File(os.path.join(d, snaps[-1])) as f:
+            t_last = float(f.attrs["time"])
+        check(abs(t_last - summary["final_time"]) < 1e-12 and 0 < t_last < 0.2,
+              f"{how}: the last snapshot is the stop time ({t_last} against {summary['final_time']})")
+        check(not any(f.endswith(".tmp") for f in os.listdir(d)), f"{how}: no temporary file left")
+
+    d = os.path.join(tmp, "wall")
+    r = subprocess.run([lpm, "run", *long_run, "--output", d, "--wall-time", "0.5"], capture_output=True, text=True,
+                       env=one_thread, timeout=120)
+    check(r.returncode == 3 and "interrupted by the wall time" in r.stderr, f"--wall-time: exit 3 (got {r.returncode}: {r.stderr[-300:]})")
+    stopped(d, "--wall-time")
+    d = os.path.join(tmp, "wall_arkode")
+    r = subprocess.run([lpm, "run", *long_run, "--set", "time.integrator=arkode", "--output", d, "--wall-time", "0.5"],
+                       capture_output=True, text=True, env=one_thread, timeout=120)
+    check(r.returncode == 3, f"--wall-time under ARKODE: exit 3 (got {r.returncode}: {r.stderr[-300:]})")
+    stopped(d, "--wall-time under ARKODE")
+    for sig, name in [(signal.SIGINT, "SIGINT"), (signal.SIGTERM, "SIGTERM"), (None, "stop file")]:
+        d = os.path.join(tmp, f"stop_{name.replace(' ', '_')}")
+        proc = subprocess.Popen([lpm, "run", *long_run, "--output", d], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                                text=True, env=one_thread)
+        time.sleep(1.0)
+        if sig is None:
+            open(os.path.join(d, "stop"), "w").close()
+        else:
+            proc.send_signal(sig)
+        out_text, err_text = proc.communicate(timeout=60)
+        check(proc.returncode == 3 and f"interrupted by" in err_text, f"{name}: exit 3 (got {proc.returncode}: {err_text[-300:]})")
+        stopped(d, name)
+    # The second signal must come while a step is still in progress: the 3D ball at 97,569
+    # particles takes seconds per step.
+    d = os.path.join(tmp, "twice")
+    proc = subprocess.Popen([lpm, "run", os.path.join(root, "problems", "vacuum_ball_3d.toml"), "--set",
+                             "particles.spacing=0.035", "--output", d], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=one_thread)
+    time.sleep(2.0)
+    proc.send_signal(signal.SIGINT)
+    time.sleep(0.1)  # two signals sent at once may be delivered as one (signals are not queued)
+    proc.send_signal(signal.SIGINT)
+    proc.communicate(timeout=60)
+    check(proc.returncode == 128 + signal.SIGINT, f"a second SIGINT exits at once with 130 (got {proc.returncode})")
+    check(not any(f.endswith(".tmp") for f in os.listdir(d)), "a second SIGINT leaves no temporary file")
+
     # Every problem shipped validates.
     for f in sorted(os.listdir(os.path.join(root, "problems"))):
         if f.endswith(".toml"):

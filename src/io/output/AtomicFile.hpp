@@ -19,4 +19,16 @@ void commit_temporary(const std::filesystem::path& tmp, const std::filesystem::p
 // Throws std::runtime_error naming `path` unless the directory that will hold it exists.
 void require_parent_directory(const std::filesystem::path& path);
 
+// The temporary file being written, for a signal handler that must exit at once without leaving
+// it: registered for the guard's lifetime (one at a time; writes are not concurrent).
+class TemporaryFileGuard {
+ public:
+  explicit TemporaryFileGuard(const std::filesystem::path& tmp);
+  ~TemporaryFileGuard();
+  TemporaryFileGuard(const TemporaryFileGuard&) = delete;
+  TemporaryFileGuard& operator=(const TemporaryFileGuard&) = delete;
+};
+// Removes the registered temporary file, if any. Async-signal-safe (unlink only).
+void remove_registered_temporary() noexcept;
+
 }  // namespace lpm

@@ -352,6 +352,7 @@ SnapshotRecord write_snapshot(
 
   require_parent_directory(file);
   const fs::path tmp = temporary_path(file);
+  const TemporaryFileGuard guard(tmp);
   try {
     write_hdf5(tmp, file, arrays, time, step, index, metadata, fields);
   } catch (...) {
