@@ -94,6 +94,21 @@ JsonValue error_json(const ProblemSpec& spec, const Particles<D>& p, double t, s
   return out;
 }
 
+// Whether every number in v is finite (null, from a non-finite double, counts as not).
+bool all_finite(const JsonValue& v) {
+  return std::visit(
+      [](const auto& x) {
+        using T = std::decay_t<decltype(x)>;
+        if constexpr (std::is_same_v<T, double>) return std::isfinite(x);
+        else if constexpr (std::is_same_v<T, std::nullptr_t>) return false;
+        else if constexpr (std::is_same_v<T, JsonValue::Array>) return std::all_of(x.begin(), x.end(), all_finite);
+        else if constexpr (std::is_same_v<T, JsonValue::Object>)
+          return std::all_of(x.begin(), x.end(), [](const auto& kv) { return all_finite(kv.second); });
+        else return true;
+      },
+      v.variant());
+}
+
 std::string format_eta(double s) {
   if (!std::isfinite(s)) return "?";
   if (s < 120) return fmt::format("{:.0f}s", s);
@@ -365,8 +380,8 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     surface.record(t, p, stepper.images().surface);
   }
   // The last good state: the one before the step that went unstable, or the current one when the
-  // run stopped for another reason (max_steps, collapsing dt).
-  if (!tot.failure.empty() && step > 0) {
+  // run stopped for another reason (max_steps, collapsing dt), the initial state at step 0 too.
+  if (!tot.failure.empty()) {
     if (unstable)
       out.write(last_good, t_last_good, step_last_good, out.dir() / "last_good.h5");
     else
@@ -593,14 +608,18 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir, double wall_s
   std::string reference_name;
   JsonValue errors = tot.failure.empty() ? error_json<D>(spec, p, t, reference_name) : JsonValue();
   const double t_reference = seconds_since(t_errors);
+  // A run whose error norms are not finite (a NaN in the state or the reference) is not "ok".
+  std::string failure = tot.failure;
+  if (failure.empty() && !reference_name.empty() && !all_finite(errors))
+    failure = fmt::format("the error norms against {} at t = {:.9g} are not finite", reference_name, t);
   const double wall = seconds_since(t_start);
   const double updates_per_second = tot.loop_seconds > 0 ? double(n) * double(tot.steps) / tot.loop_seconds : 0.0;
 
   JsonValue summary = JsonValue::object();
   summary["problem"] = spec.name;
-  summary["status"] = !tot.failure.empty() ? "failed" : !tot.interrupted.empty() ? "interrupted" : "ok";
-  if (!tot.failure.empty()) summary["failure"] = tot.failure;
-  if (tot.failure.empty() && !tot.interrupted.empty()) summary["interruption"] = tot.interrupted;
+  summary["status"] = !failure.empty() ? "failed" : !tot.interrupted.empty() ? "interrupted" : "ok";
+  if (!failure.empty()) summary["failure"] = failure;
+  if (failure.empty() && !tot.interrupted.empty()) summary["interruption"] = tot.interrupted;
   summary["dimension"] = D;
   summary["scheme"] = spec.scheme.method;
   summary["integrator"] = spec.time.integrator;
@@ -661,15 +680,15 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir, double wall_s
                "  invalid states: %lld lowered to first order, %lld kept old state\n"
                "  conservation: energy %.6g -> %.6g (relative change %.3g), momentum change %.3g of sum m|u|\n"
                "  %s\n  summary: %s\n",
-               spec.name.c_str(), tot.failure.empty() ? "finished" : "FAILED", t, tot.steps,
+               spec.name.c_str(), failure.empty() ? "finished" : "FAILED", t, tot.steps,
                static_cast<long long>(tot.rhs_evaluations), static_cast<long long>(tot.rejected_steps), n, wall,
                timing_line.c_str(), out.seconds(), t_reference, updates_per_second, active_line.c_str(),
                inactive_line.c_str(),
                static_cast<long long>(tot.lowered_to_first_order), static_cast<long long>(tot.kept_old_state),
                totals_start.energy, totals_end.energy, relative_change(totals_start.energy, totals_end.energy),
                momentum_change(totals_start, totals_end), errors_line.c_str(), (dir / "summary.json").c_str());
-  if (!tot.failure.empty()) {
-    std::fprintf(stderr, "lpm: error: %s\n", tot.failure.c_str());
+  if (!failure.empty()) {
+    std::fprintf(stderr, "lpm: error: %s\n", failure.c_str());
     return 1;
   }
   if (!tot.interrupted.empty()) {

@@ -211,6 +211,15 @@ with tempfile.TemporaryDirectory() as tmp:
     check(proc.returncode == 128 + signal.SIGINT, f"a second SIGINT exits at once with 130 (got {proc.returncode})")
     check(not any(f.endswith(".tmp") for f in os.listdir(d)), "a second SIGINT leaves no temporary file")
 
+    # A run that fails before its first step keeps its state too (last_good.h5 at step 0).
+    d = os.path.join(tmp, "step0")
+    r = run("run", os.path.join(root, "problems", "sod_1d.toml"), "--output", d, "--set", "time.dt=1e-300")
+    check(r.returncode == 1 and os.path.exists(os.path.join(d, "last_good.h5")),
+          f"a failure at step 0 exits 1 and writes last_good.h5 (got {r.returncode}: {os.listdir(d) if os.path.isdir(d) else None})")
+    if os.path.exists(os.path.join(d, "last_good.h5")):
+        with h5py.File(os.path.join(d, "last_good.h5")) as f:
+            check(float(f.attrs["time"]) == 0.0 and int(f.attrs["step"]) == 0, "last_good.h5 at step 0 holds t = 0")
+
     # Every problem shipped validates.
     for f in sorted(os.listdir(os.path.join(root, "problems"))):
         if f.endswith(".toml"):
