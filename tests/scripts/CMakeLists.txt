@@ -41,3 +41,9 @@ add_test(NAME scripts_work_precision_radial
           --configs ${_wp_configs})
 set_tests_properties(scripts_work_precision_units scripts_work_precision scripts_work_precision_radial PROPERTIES
   LABELS fast ENVIRONMENT "OMP_NUM_THREADS=1;OMP_WAIT_POLICY=PASSIVE")
+
+# grid_comparison.py end to end on one tube at one spacing (well under a second).
+add_test(NAME scripts_grid_comparison
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/grid_comparison.py --lpm $<TARGET_FILE:lpm>
+          --problems sod_1d --spacings 0.0025)
+set_tests_properties(scripts_grid_comparison PROPERTIES LABELS fast)
