@@ -26,7 +26,7 @@ cmake --build "$build" -j "$(nproc)"
 case "$what" in
   example)
     out=output/gaussian_pulse_1d
-    "$build/src/app/lpm" run problems/gaussian_pulse_1d.toml --output "$out"
+    "$build/src/app/lpm" run problems/gaussian_pulse_1d.toml --output "$out" --overwrite
     "$build/src/app/lpm" reference problems/gaussian_pulse_1d.toml --output "$out/reference.csv"
     /usr/bin/python3 scripts/plot_snapshot.py "$out" --field pressure --reference "$out/reference.csv" \
       --output "$out/pressure.png"

@@ -90,7 +90,8 @@ def run_lpm(lpm, problem_path, sets, run_dir):
     summary_path = run_dir / "summary.json"
     if summary_path.exists():
         summary_path.unlink()
-    command = [str(lpm), "run", str(problem_path), "--output", str(run_dir)]
+    # The script owns run_dir: a re-run replaces what an earlier one left there.
+    command = [str(lpm), "run", str(problem_path), "--output", str(run_dir), "--overwrite"]
     for item in sets:
         command += ["--set", item]
     log_path = run_dir / "lpm.log"

@@ -1,4 +1,5 @@
 #include "app/Run.hpp"
+#include "app/RunDirectory.hpp"
 #include "app/Stop.hpp"
 
 #include <fmt/format.h>
@@ -587,7 +588,7 @@ JsonValue conservation_json(const Totals<D>& start, const Totals<D>& end) {
 }
 
 template <int D>
-int run(const ProblemSpec& spec, const std::filesystem::path& dir, double wall_seconds) {
+int run(const ProblemSpec& spec, const std::filesystem::path& dir, const RunControls& controls) {
   const auto t_start = Clock::now();
   // A scene or a reference the problem cannot have is bad input: fail before any output.
   Scene<D> scene = set_up_or_bad_input(spec, [&] { return build_scene<D>(spec); });
@@ -596,10 +597,11 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir, double wall_s
   const std::size_t n = p.size();
   if (n == 0) throw ConfigError(fmt::format("{}: the fluid objects contain no particles", spec.path));
 
+  const RunDirectory claimed(dir, controls.overwrite);
   RunOutput<D> out(spec, dir, scene.materials);
   if (spec.output.initial_snapshot) out.snapshot(p, 0.0, 0);
   const Totals<D> totals_start = totals(p, scene.materials);
-  StopConditions stop(dir, wall_seconds);
+  StopConditions stop(dir, controls.wall_seconds);
   const LoopTotals tot = spec.time.integrator == "arkode" ? arkode_loop<D>(spec, scene, out, stop)
                                                           : native_loop<D>(spec, scene, out, stop);
   const double t = tot.t;
@@ -775,11 +777,11 @@ void write_reference_csv(const ProblemSpec& spec, double t, int points, const st
   }
 }
 
-int run_problem(const ProblemSpec& spec, const std::filesystem::path& output, double wall_seconds) {
+int run_problem(const ProblemSpec& spec, const std::filesystem::path& output, const RunControls& controls) {
   switch (spec.dimension) {
-    case 1: return run<1>(spec, output, wall_seconds);
-    case 2: return run<2>(spec, output, wall_seconds);
-    default: return run<3>(spec, output, wall_seconds);
+    case 1: return run<1>(spec, output, controls);
+    case 2: return run<2>(spec, output, controls);
+    default: return run<3>(spec, output, controls);
   }
 }
 

@@ -10,8 +10,14 @@ namespace lpm {
 // Runs a validated problem, writing snapshots, snapshots.xmf and summary.json into `output`.
 // Returns the process exit code: 0 on success, 1 when the run went unstable (diagnostic printed,
 // last good state kept as DIR/last_good.h5), 3 when it was stopped on request (app/Stop.hpp:
-// SIGINT, SIGTERM, wall_seconds > 0 passed, or DIR/stop) after writing that time's snapshot.
-int run_problem(const ProblemSpec& spec, const std::filesystem::path& output, double wall_seconds = 0.0);
+// SIGINT, SIGTERM, the wall time passed, or DIR/stop) after writing that time's snapshot.
+// Refuses (ConfigError) a directory another run is writing into, or one holding an earlier
+// run's files unless `overwrite` (app/RunDirectory.hpp).
+struct RunControls {
+  double wall_seconds = 0.0;  // > 0: stop cleanly after this much wall time (lpm run --wall-time)
+  bool overwrite = false;     // replace an earlier run's files in the directory (lpm run --overwrite)
+};
+int run_problem(const ProblemSpec& spec, const std::filesystem::path& output, const RunControls& controls = {});
 
 // The checks `run` makes before writing anything, beyond the problem file's own validation:
 // the initial states are valid and the requested reference exists. Throws ConfigError.

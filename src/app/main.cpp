@@ -92,7 +92,10 @@ int main(int argc, char** argv) {
   run->add_option("problem", problem, "Problem file (TOML)")->required();
   run->add_option("--set", overrides, "Override a key: section.key=value (repeatable)");
   run->add_option("--output", output, "Output directory (default: output.directory of the problem)");
-  double wall_time = 0.0;
+  lpm::RunControls controls;
+  run->add_flag("--overwrite", controls.overwrite,
+                "Replace the files of an earlier run in the output directory (else such a directory is refused)");
+  double& wall_time = controls.wall_seconds;
   run->add_option("--wall-time", wall_time,
                   "Stop cleanly after this many seconds (the step in progress ends, its snapshot is written, exit 3)")
       ->check(CLI::PositiveNumber);
@@ -135,7 +138,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     lpm::install_stop_handlers();
-    return lpm::run_problem(spec, std::filesystem::path(output.empty() ? spec.output.directory : output), wall_time);
+    return lpm::run_problem(spec, std::filesystem::path(output.empty() ? spec.output.directory : output), controls);
   } catch (const lpm::ConfigError& e) {
     std::fprintf(stderr, "lpm: error: %s\n", e.what());
     return 2;

@@ -46,7 +46,7 @@ with tempfile.TemporaryDirectory() as tmp:
     # summary.json "components": what ran, what was not needed, and where the time went.
     def components(problem, *sets):
         d = os.path.join(tmp, "components")
-        args = ["run", os.path.join(root, "problems", problem), "--output", d]
+        args = ["run", os.path.join(root, "problems", problem), "--output", d, "--overwrite"]
         for s in sets:
             args += ["--set", s]
         r = run(*args)
@@ -210,6 +210,30 @@ with tempfile.TemporaryDirectory() as tmp:
     proc.communicate(timeout=60)
     check(proc.returncode == 128 + signal.SIGINT, f"a second SIGINT exits at once with 130 (got {proc.returncode})")
     check(not any(f.endswith(".tmp") for f in os.listdir(d)), "a second SIGINT leaves no temporary file")
+
+    # One run per directory (app/RunDirectory.hpp): a directory holding an earlier run's files is
+    # refused unless --overwrite, which removes them first (no snapshot of a longer earlier run is
+    # left); a directory another run is writing into is refused.
+    before = {f: os.path.getmtime(os.path.join(out, f)) for f in os.listdir(out)}
+    r = run("run", uniform, "--output", out, "--set", "particles.spacing=0.02")
+    check(r.returncode == 2 and "holds the files of an earlier run" in r.stderr and "--overwrite" in r.stderr,
+          f"a re-run into an earlier run's directory exits 2 (got {r.returncode}: {r.stderr[-300:]})")
+    check(before == {f: os.path.getmtime(os.path.join(out, f)) for f in os.listdir(out)}, "and touches nothing")
+    r = run("run", uniform, "--output", out, "--overwrite", "--set", "particles.spacing=0.02",
+            "--set", "time.end_time=0.1")
+    snaps = sorted(f for f in os.listdir(out) if f.startswith("snapshot_"))
+    check(r.returncode == 0 and snaps == ["snapshot_00000.h5", "snapshot_00001.h5"],
+          f"--overwrite replaces the earlier run, its later snapshots removed (got {r.returncode}, {snaps})")
+    d = os.path.join(tmp, "busy")
+    first = subprocess.Popen([lpm, "run", *long_run, "--output", d], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                             text=True, env=one_thread)
+    time.sleep(1.0)
+    r = run("run", *long_run, "--output", d, "--overwrite")
+    check(r.returncode == 2 and "another lpm run is writing into" in r.stderr,
+          f"a second run into a busy directory exits 2, even with --overwrite (got {r.returncode}: {r.stderr[-300:]})")
+    first.send_signal(signal.SIGINT)
+    first.communicate(timeout=60)
+    check(first.returncode == 3, f"the first run went on undisturbed until stopped (got {first.returncode})")
 
     # A run that fails before its first step keeps its state too (last_good.h5 at step 0).
     d = os.path.join(tmp, "step0")
