@@ -39,6 +39,11 @@ ReferenceState<D> radial_state(const PrimitiveState& s, const Vec<D>& d) {
   return {s.rho, s.p, r > 0 ? Vec<D>(d * (s.u / r)) : Vec<D>(Vec<D>::Zero())};
 }
 
+// Whether the initial state's own velocity is zero (the kind's perturbation aside).
+bool initially_at_rest(const InitialSpec& in) {
+  return std::all_of(in.state.velocity.begin(), in.state.velocity.end(), [](double v) { return v == 0.0; });
+}
+
 // Linear acoustics of a disk or ball with a free surface (reference/FreeSurfaceAcoustics.hpp): a
 // Gaussian pulse centred in a disk (2D) or sphere (3D) at rest, with the vacuum pressure equal to
 // the undisturbed pressure. With reference.kind = "exact" at any amplitude; with "auto" when the
@@ -54,7 +59,7 @@ std::optional<ReferenceSolution<D>> free_surface_reference(const ProblemSpec& sp
   const int alpha = spec.geometry_alpha;
   const bool radial = D == 1 && alpha >= 1 && g.kind == "line" && g.lo.size() == 1 && g.lo[0] == 0.0;
   const bool round = (D == 2 && g.kind == "disk") || (D == 3 && g.kind == "sphere") || radial;
-  const bool at_rest = std::all_of(in.state.velocity.begin(), in.state.velocity.end(), [](double v) { return v == 0.0; });
+  const bool at_rest = initially_at_rest(in);
   const bool centred = radial ? std::all_of(in.center.begin(), in.center.end(), [](double v) { return v == 0.0; })
                               : g.center == in.center;
   if (!(in.kind == "gaussian_pulse" && round && at_rest && centred && spec.vacuum_pressure == in.state.pressure))
@@ -114,7 +119,7 @@ std::optional<ReferenceSolution<D>> make_reference(const ProblemSpec& spec, doub
   const RiemannMaterial mat = riemann_material(f.eos);
   // In radial geometry only a fluid at rest with uniform pressure is an exact solution.
   const bool radial = spec.geometry_alpha != 0;
-  const bool at_rest = std::all_of(in.state.velocity.begin(), in.state.velocity.end(), [](double v) { return v == 0.0; });
+  const bool at_rest = initially_at_rest(in);
   const bool polytropic = std::holds_alternative<Polytropic>(f.eos);
   const bool exact_known = radial ? in.kind == "uniform" && at_rest
                                   : in.kind == "uniform" || in.kind == "riemann" || in.kind == "sound_wave" ||

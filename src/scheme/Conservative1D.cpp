@@ -24,32 +24,27 @@ double rarefaction_velocity_change(const Eos& eos, const FaceState& s, double P_
 
 namespace {
 
-// The two-shock impedance iteration from the acoustic values: the star state and the impedances
-// it ended with; c the sides' sound speeds, a their (gamma + 1) / 2.
-struct TwoShockStar {
-  double u, P, zl, zr;
-};
-inline TwoShockStar two_shock_star(const FaceState& l, double cl, double al, const FaceState& r, double cr, double ar) {
-  double zl = cl / l.V, zr = cr / r.V;
-  double u = 0.0, P = 0.0;
-  // Three fixed-point passes bring the two-shock impedances within 1e-3 of their limit on
-  // Toro 3's first face; more change nothing visible in the error norms.
-  for (int pass = 0; pass < 4; ++pass) {
-    u = (zl * l.u + zr * r.u - (r.P - l.P)) / (zl + zr);
-    P = (zr * l.P + zl * r.P - zl * zr * (r.u - l.u)) / (zl + zr);
-    zl = (cl + al * std::max(0.0, l.u - u)) / l.V;
-    zr = (cr + ar * std::max(0.0, u - r.u)) / r.V;
-  }
-  return {u, P, zl, zr};
+// One pass of the two-shock impedance iteration: the acoustic star state (u, P) of impedances
+// (zl, zr), then the impedances raised by the compression of each side (c the sides' sound
+// speeds, a their (gamma + 1) / 2). Four passes from the acoustic values; three bring the
+// impedances within 1e-3 of their limit on Toro 3's first face, more change nothing visible in
+// the error norms.
+constexpr int kTwoShockPasses = 4;
+inline void two_shock_pass(const FaceState& l, double cl, double al, const FaceState& r, double cr, double ar,
+                           double& zl, double& zr, double& u, double& P) {
+  u = (zl * l.u + zr * r.u - (r.P - l.P)) / (zl + zr);
+  P = (zr * l.P + zl * r.P - zl * zr * (r.u - l.u)) / (zl + zr);
+  zl = (cl + al * std::max(0.0, l.u - u)) / l.V;
+  zr = (cr + ar * std::max(0.0, u - r.u)) / r.V;
 }
 
 // The face flux from the iterated star state: the two-rarefaction solution where P* fell below
 // both sides, the floor where the sides separate.
+// (u, P) is the two-shock star state, (zl, zr) the impedances it ended with.
 FaceFlux star_flux(const FaceState& l, const Eos& left_eos, double cl, const FaceState& r, const Eos& right_eos,
-                   double cr, const TwoShockStar& s) {
+                   double cr, double u, double P, double zl, double zr) {
   const double floor = std::max(pressure_floor(left_eos), pressure_floor(right_eos));
   const double g = gamma_of(left_eos), pinf = stiffening_pressure(left_eos);
-  double u = s.u, P = s.P;
   if (P < std::min(l.P, r.P) && g == gamma_of(right_eos) && pinf == stiffening_pressure(right_eos)) {
     // Two rarefactions: the two-rarefaction solution is exact here, where the acoustic one
     // undershoots badly (Toro 2: P* = -1.1 against 0.00189) and the clamp to the floor would
@@ -65,7 +60,7 @@ FaceFlux star_flux(const FaceState& l, const Eos& left_eos, double cl, const Fac
   }
   if (P >= floor) return {u, u, P};
   // Each side follows its own outgoing characteristic down to the floor pressure.
-  return {l.u + (l.P - floor) / s.zl, r.u - (r.P - floor) / s.zr, floor};
+  return {l.u + (l.P - floor) / zl, r.u - (r.P - floor) / zr, floor};
 }
 
 }  // namespace
@@ -73,7 +68,9 @@ FaceFlux star_flux(const FaceState& l, const Eos& left_eos, double cl, const Fac
 FaceFlux lagrangian_riemann(const FaceState& l, const Eos& left_eos, const FaceState& r, const Eos& right_eos) {
   const double cl = sound_speed(left_eos, l.P, l.V), cr = sound_speed(right_eos, r.P, r.V);
   const double al = 0.5 * (gamma_of(left_eos) + 1.0), ar = 0.5 * (gamma_of(right_eos) + 1.0);
-  return star_flux(l, left_eos, cl, r, right_eos, cr, two_shock_star(l, cl, al, r, cr, ar));
+  double zl = cl / l.V, zr = cr / r.V, u = 0.0, P = 0.0;
+  for (int pass = 0; pass < kTwoShockPasses; ++pass) two_shock_pass(l, cl, al, r, cr, ar, zl, zr, u, P);
+  return star_flux(l, left_eos, cl, r, right_eos, cr, u, P, zl, zr);
 }
 
 void lagrangian_riemann_batch(std::span<const RiemannProblem> problems, std::span<FaceFlux> fluxes) {
@@ -91,19 +88,13 @@ void lagrangian_riemann_batch(std::span<const RiemannProblem> problems, std::spa
       zl[k] = cl[k] / q[k].left.V;
       zr[k] = cr[k] / q[k].right.V;
     }
-    // two_shock_star, pass by pass over the chunk (the same operations in the same order per face).
-    for (int pass = 0; pass < 4; ++pass) {
-      for (std::size_t k = 0; k < n; ++k) {
-        const FaceState &l = q[k].left, &r = q[k].right;
-        u[k] = (zl[k] * l.u + zr[k] * r.u - (r.P - l.P)) / (zl[k] + zr[k]);
-        P[k] = (zr[k] * l.P + zl[k] * r.P - zl[k] * zr[k] * (r.u - l.u)) / (zl[k] + zr[k]);
-        zl[k] = (cl[k] + al[k] * std::max(0.0, l.u - u[k])) / l.V;
-        zr[k] = (cr[k] + ar[k] * std::max(0.0, u[k] - r.u)) / r.V;
-      }
-    }
+    // The passes of lagrangian_riemann, each over the whole chunk.
+    for (int pass = 0; pass < kTwoShockPasses; ++pass)
+      for (std::size_t k = 0; k < n; ++k)
+        two_shock_pass(q[k].left, cl[k], al[k], q[k].right, cr[k], ar[k], zl[k], zr[k], u[k], P[k]);
     for (std::size_t k = 0; k < n; ++k)
-      fluxes[first + k] = star_flux(q[k].left, *q[k].left_eos, cl[k], q[k].right, *q[k].right_eos, cr[k],
-                                    {u[k], P[k], zl[k], zr[k]});
+      fluxes[first + k] = star_flux(q[k].left, *q[k].left_eos, cl[k], q[k].right, *q[k].right_eos, cr[k], u[k], P[k],
+                                    zl[k], zr[k]);
   }
 }
 
@@ -144,7 +135,7 @@ void characteristic_slopes(std::span<const SlopeProblem> problems, ConservativeO
     std::fill_n(slopes.begin(), problems.size(), std::array<double, 3>{0.0, 0.0, 0.0});
     return;
   }
-  // Stage by stage over chunks, the same operations per problem as characteristic_slope.
+  // characteristic_slope stage by stage over chunks of problems.
   constexpr std::size_t kChunk = 32;
   Characteristics a[kChunk], b[kChunk], c[kChunk];
   for (std::size_t first = 0; first < problems.size(); first += kChunk) {

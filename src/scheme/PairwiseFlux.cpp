@@ -168,11 +168,13 @@ class Faces {
   };
 
   // The face between lo < hi (hi may be a mirror), computed from (lo, hi) alone so that both
-  // particles get bit-identical values and the exchanges cancel exactly.
-  bool face(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f) const {
+  // particles get bit-identical values and the exchanges cancel exactly. known_weight and
+  // given_area as for face_work.
+  bool face(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f, const double* known_weight = nullptr,
+            const Vec<D>* given_area = nullptr) const {
     FaceWork w;
     SlopeProblem problems[2];
-    if (!face_work(lo, hi, q, f, w, problems)) return false;
+    if (!face_work(lo, hi, q, f, w, problems, known_weight, given_area)) return false;
     if (w.reconstructed) {
       std::array<double, 3> slopes[2];
       characteristic_slopes(problems, q, o_.limiter, slopes);
@@ -249,10 +251,10 @@ class Faces {
   }
 
   // The faces of i with its higher partners (mirrors included), each computed once for both
-  // sides and stored without what the area vector gives (area and normal).
-  // A row's faces go through face()'s stages together: the slopes of all of them
-  // (characteristic_slopes), then all Riemann problems (lagrangian_riemann_batch), so that the
-  // divisions of different faces overlap. The same bits as face() face by face.
+  // sides and stored without what the area vector gives (area and normal). The row's faces go
+  // through face()'s stages together: the slopes of all of them (characteristic_slopes), then all
+  // Riemann problems (lagrangian_riemann_batch), so that the divisions of different faces
+  // overlap; the same bits as face() face by face.
   void lower_faces(std::size_t i, ConservativeOrder q) {
     struct Row {
       std::vector<FaceWork> work;
@@ -325,7 +327,6 @@ class Faces {
     const std::int64_t m = static_cast<std::int64_t>(band.size());
     // Open faces of the band from the stored faces (a pair without a stored face is left as it is).
     s_.band_open.assign(band.size(), Vec<D>::Zero());
-    s_.band_g.assign(band.size(), Vec<D>::Zero());
     auto in_closure = [&](Index j) { return j < static_cast<Index>(n) && s_.near_surface[j] >= 1; };
 #pragma omp parallel for schedule(static) if (m >= kMinParallelParticles)
     for (std::int64_t b = 0; b < m; ++b) {
@@ -365,7 +366,9 @@ class Faces {
       row_start.push_back(static_cast<Index>(row_slot.size()));
     }
     const std::size_t nb = band.size();
-    std::vector<Vec<D>> x(nb, Vec<D>::Zero()), r(nb), d(nb), Ld(nb);
+    std::vector<Vec<D>>& x = s_.band_g;
+    x.assign(nb, Vec<D>::Zero());
+    std::vector<Vec<D>> r(nb), d(nb), Ld(nb);
     Vec<D> rr = Vec<D>::Zero();
     for (std::size_t b = 0; b < nb; ++b) {
       r[b] = diagonal[b] > 0.0 ? Vec<D>(-s_.band_open[b]) : Vec<D>(Vec<D>::Zero());  // no closure pair: nothing to correct
@@ -397,7 +400,6 @@ class Faces {
       for (std::size_t b = 0; b < nb; ++b) d[b] = r[b] + beta.cwiseProduct(d[b]);
       rr = rr_next;
     }
-    for (std::size_t b = 0; b < nb; ++b) s_.band_g[b] = x[b];
     // The corrected faces, each once from its lower particle's row (a surface particle's faces
     // with the band are corrected from the band particle's row when it is the lower one, and from
     // the surface particle's row otherwise).
@@ -412,19 +414,11 @@ class Faces {
         const Index id = s_.face_of[k];
         if (static_cast<std::size_t>(j) < i || id < 0 || !closed_pair(i, static_cast<std::size_t>(j))) continue;
         const Vec<D> A = s_.faces[id].A + s_.weights[k] * (g_of(j) - g_of(static_cast<Index>(i)));
-        FaceWork w;
-        SlopeProblem problems[2];
-        if (!face_work(i, static_cast<std::size_t>(j), q, f, w, problems, &s_.weights[k], &A)) {
+        if (!face(i, static_cast<std::size_t>(j), q, f, &s_.weights[k], &A)) {
           s_.faces[id].A.setZero();
           continue;
         }
-        if (w.reconstructed) {
-          std::array<double, 3> slopes[2];
-          characteristic_slopes(problems, q, o_.limiter, slopes);
-          finish(w, slopes);
-        }
-        s_.faces[id] = {f.A, lagrangian_riemann(w.problem.left, *w.problem.left_eos, w.problem.right,
-                                                *w.problem.right_eos)};
+        s_.faces[id] = {f.A, f.flux};
         if (!s_.shears.empty()) s_.shears[id] = {f.shear, f.work};
       }
     }

@@ -22,6 +22,7 @@ NativeStepper<D>::NativeStepper(const Box<D>& box, const BoundaryKinds<D>& bound
   if (options_.conservative && options_.geometry_alpha != 0)
     throw std::invalid_argument("the conservative form is planar only");
   scheme_ = !options_.conservative ? Scheme::Sweeps : D == 1 ? Scheme::Cells1D : Scheme::Pairs;
+  pair_search_.skin = options_.neighbor_skin;
 }
 
 template <int D>
@@ -77,16 +78,8 @@ void NativeStepper<D>::prepare_cells_1d(const Particles<D>& p) {
 template <int D>
 void NativeStepper<D>::prepare_pairs(const Particles<D>& p, double h_max) {
   const double radius = std::min(options_.support * h_max, box_.largest_search_radius());
-  if (has_images_) {
-    const ScopedSeconds timed(seconds_.images);
-    pairwise_images<D>(p, box_, boundary_, radius, images_);
-    source_positions<D>(p.x, images_, sources_);
-  } else {
-    sources_.assign(p.x.begin(), p.x.end());
-  }
-  counters_.boundary_images = static_cast<std::int64_t>(images_.size());
+  place_images(p, radius);
   const ScopedSeconds timed(seconds_.neighbors);
-  pair_search_.skin = options_.neighbor_skin;
   pairwise_candidates<D>(std::span<const Vec<D>>(sources_), p.size(), images_, h_, options_.support, radius, box_,
                          boundary_, pair_search_, neighbors_);
   counters_.neighbor_searches = pair_search_.searches;
@@ -94,17 +87,27 @@ void NativeStepper<D>::prepare_pairs(const Particles<D>& p, double h_max) {
   search_used_ = SearchMethod::KdTree;
 }
 
+// The images of the scheme within `radius` of the boundaries (the flux form's pairwise_images, the
+// sweeps' mirrors and ghosts), and sources_: the particles followed by the images.
 template <int D>
-void NativeStepper<D>::prepare_sweeps(const Particles<D>& p, double h_max) {
-  const double radius = std::min(options_.support * h_max, box_.largest_search_radius());
+void NativeStepper<D>::place_images(const Particles<D>& p, double radius) {
   if (has_images_) {
     const ScopedSeconds timed(seconds_.images);
-    build_images<D>(p, box_, boundary_, radius, images_);
+    if (scheme_ == Scheme::Pairs)
+      pairwise_images<D>(p, box_, boundary_, radius, images_);
+    else
+      build_images<D>(p, box_, boundary_, radius, images_);
     source_positions<D>(p.x, images_, sources_);
   } else {
     sources_.assign(p.x.begin(), p.x.end());
   }
   counters_.boundary_images = static_cast<std::int64_t>(images_.size());
+}
+
+template <int D>
+void NativeStepper<D>::prepare_sweeps(const Particles<D>& p, double h_max) {
+  const double radius = std::min(options_.support * h_max, box_.largest_search_radius());
+  place_images(p, radius);
   const std::span<const Vec<D>> x(sources_);
   const ScopedSeconds timed(seconds_.neighbors);
   search_used_ = search_.find(x, std::span<const Vec<D>>(p.x), box_, radius, options_.search, true, neighbors_);

@@ -88,6 +88,7 @@ class NativeStepper {
   void prepare_sweeps(const Particles<D>& p, double h_max);
   void prepare_cells_1d(const Particles<D>& p);
   void prepare_pairs(const Particles<D>& p, double h_max);
+  void place_images(const Particles<D>& p, double radius);
   void step_sweeps(Particles<D>& p, double dt);
   void step_cells_1d(Particles<D>& p, double dt);
   void step_pairs(Particles<D>& p, double dt);

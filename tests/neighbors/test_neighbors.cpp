@@ -4,15 +4,16 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include "neighbors/CellList.hpp"
 #include "neighbors/KdTree.hpp"
 #include "neighbors/NeighborSearch.hpp"
+#include "../support/NeighborLists.hpp"
 
 using namespace lpm;
+using lpm::test::first_difference;
 
 namespace {
 
@@ -35,24 +36,6 @@ NeighborList brute_force(const std::vector<Vec<D>>& sources, const std::vector<V
     list.offsets.push_back(static_cast<Index>(list.indices.size()));
   }
   return list;
-}
-
-// Empty when identical, else where the first difference is.
-std::string first_difference(const NeighborList& got, const NeighborList& want) {
-  if (got.size() != want.size()) return "sizes " + std::to_string(got.size()) + " vs " + std::to_string(want.size());
-  for (std::size_t i = 0; i < want.size(); ++i) {
-    const auto g = got.of(i);
-    const auto w = want.of(i);
-    if (!std::equal(g.begin(), g.end(), w.begin(), w.end())) {
-      std::ostringstream s;
-      s << "query " << i << ": got";
-      for (auto j : g) s << ' ' << j;
-      s << "; want";
-      for (auto j : w) s << ' ' << j;
-      return s.str();
-    }
-  }
-  return {};
 }
 
 double mean_neighbours(const NeighborList& list) {

@@ -11,20 +11,12 @@
 
 #include "boundary/Images.hpp"
 #include "scheme/PairwiseFlux.hpp"
+#include "../support/NeighborLists.hpp"
 
 using namespace lpm;
+using lpm::test::first_difference;
 
 namespace {
-
-// The first row where two lists differ, or "" when they are equal.
-std::string first_difference(const NeighborList& a, const NeighborList& b) {
-  if (a.size() != b.size()) return "sizes " + std::to_string(a.size()) + " and " + std::to_string(b.size());
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    const auto ra = a.of(i), rb = b.of(i);
-    if (!std::equal(ra.begin(), ra.end(), rb.begin(), rb.end())) return "row " + std::to_string(i);
-  }
-  return "";
-}
 
 // Jittered lattice particles in the unit box with spacing h0.
 template <int D>

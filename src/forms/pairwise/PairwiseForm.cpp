@@ -35,6 +35,7 @@ PairwiseForm<D>::PairwiseForm(const Box<D>& box, const BoundaryKinds<D>& boundar
   material_ = initial.material;
   work_ = initial;
   for (auto& x : work_.x) x = box_.wrap(x);
+  pair_search_.skin = options_.neighbor_skin;
   // The pairs the first step would build, for kernel_scale and for any evaluation before it.
   build_pairs();
   if (kernel()) {
@@ -156,7 +157,6 @@ void PairwiseForm<D>::build_pairs() {
       for (int a = 0; a < D; ++a) planes_[k][a] = images_.x[k][a] < box_.lo[a] ? box_.lo[a] : box_.hi[a];
   }
   const ScopedSeconds timed(seconds_.neighbors);
-  pair_search_.skin = options_.neighbor_skin;
   pairwise_candidates<D>(sources_, n, images_, h_, options_.support, radius, box_, boundary_, pair_search_, candidates_);
   pairwise_begin_step<D>(work_, box_, images_, options_.support, candidates_, h_, scratch_);
   ++counters_.list_builds;
