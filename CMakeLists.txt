@@ -28,6 +28,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(nanoflann REQUIRED)
 find_package(HDF5 REQUIRED COMPONENTS C)
+find_package(ZLIB REQUIRED)  # CRC-32 of checkpoints (a dependency of HDF5 already)
 # No version here: the 6.x and 7.x package configs reject each other's version requests.
 find_package(SUNDIALS REQUIRED COMPONENTS arkode nvecserial)
 find_package(KLU)

@@ -6,7 +6,7 @@ cd "$(dirname "$0")/.."
 what=${1:-example}
 build=${LPM_BUILD_DIR:-build}
 
-packages=(build-essential cmake pkg-config libsundials-dev libeigen3-dev libsuitesparse-dev libhdf5-dev
+packages=(build-essential cmake pkg-config libsundials-dev libeigen3-dev libsuitesparse-dev libhdf5-dev zlib1g-dev
           catch2 libtomlplusplus-dev libcli11-dev libnanoflann-dev libfmt-dev libbenchmark-dev libxml2-utils
           python3-numpy python3-h5py python3-matplotlib)
 missing=()

@@ -1,4 +1,4 @@
-add_library(lpm_run STATIC Run.cpp RunDirectory.cpp Stop.cpp Versions.cpp)
+add_library(lpm_run STATIC Restart.cpp Run.cpp RunDirectory.cpp Stop.cpp Versions.cpp)
 add_dependencies(lpm_run lpm_git_revision)
 target_include_directories(lpm_run PRIVATE ${LPM_GENERATED_DIR})
 target_compile_definitions(lpm_run PRIVATE LPM_VERSION="${PROJECT_VERSION}")

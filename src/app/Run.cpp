@@ -1,4 +1,5 @@
 #include "app/Run.hpp"
+#include "app/Restart.hpp"
 #include "app/RunDirectory.hpp"
 #include "app/Stop.hpp"
 
@@ -7,10 +8,14 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <iterator>
 #include <limits>
+#include <optional>
 
 #include "geometry/Threads.hpp"
 #include "io/output/AtomicFile.hpp"
+#include "io/output/Checkpoint.hpp"
 #include "io/output/Json.hpp"
 #include "io/output/Snapshot.hpp"
 #include "io/output/Xdmf.hpp"
@@ -128,7 +133,8 @@ struct Component {
 // What a time loop reports to the summary.
 struct LoopTotals {
   double t = 0.0;
-  long steps = 0;
+  long steps = 0;      // since t = 0 (a restarted run counts its checkpoint's)
+  long steps_run = 0;  // by this process
   std::int64_t rhs_evaluations = 0, rejected_steps = 0, lowered_to_first_order = 0, kept_old_state = 0;
   std::string failure;
   std::string interrupted;  // why the run stopped early on request (app/Stop.hpp), or empty
@@ -168,8 +174,11 @@ void add_components(LoopTotals& tot, const BoundaryKinds<D>& kinds, bool uses_im
 template <int D>
 class RunOutput {
  public:
-  RunOutput(const ProblemSpec& spec, const std::filesystem::path& dir, const std::vector<Eos>& materials)
-      : spec_(spec), dir_(dir), materials_(materials), series_(created(dir)) {
+  // `earlier`: the snapshots a restarted run wrote before its checkpoint.
+  RunOutput(const ProblemSpec& spec, const std::filesystem::path& dir, const std::vector<Eos>& materials,
+            std::vector<SnapshotRecord> earlier)
+      : spec_(spec), dir_(dir), materials_(materials), series_(created(dir), std::move(earlier)),
+        index_(static_cast<int>(series_.records().size())) {
     meta_.problem_text = spec.text;
     meta_.problem_path = spec.path;
     meta_.code_version = code_version();
@@ -193,6 +202,18 @@ class RunOutput {
     seconds_ += seconds_since(t0);
     ++index_;
   }
+  // DIR/checkpoint.h5 at this state; `state` without its series, which is filled in here.
+  void checkpoint(const Particles<D>& p, CheckpointState state) {
+    const auto t0 = Clock::now();
+    state.snapshots = series_.records();
+    last_checkpoint_ = {state.time, state.step};
+    write_checkpoint<D>(dir_ / "checkpoint.h5", p, state, meta_);
+    ++checkpoints_;
+    seconds_ += seconds_since(t0);
+  }
+  // Checkpoints written, and the time and step of the last.
+  int checkpoints() const { return checkpoints_; }
+  std::pair<double, long> last_checkpoint() const { return last_checkpoint_; }
   const std::filesystem::path& dir() const { return dir_; }
   int snapshots() const { return index_; }
   double seconds() const { return seconds_; }
@@ -209,6 +230,25 @@ class RunOutput {
   XdmfSeries series_;
   int index_ = 0;
   double seconds_ = 0.0;
+  int checkpoints_ = 0;
+  std::pair<double, long> last_checkpoint_{0.0, 0};
+};
+
+// When checkpoints are due: every output.checkpoint_every steps (counted from t = 0, so that a
+// restarted run keeps the schedule) or output.checkpoint_seconds of wall time since the last.
+class CheckpointSchedule {
+ public:
+  explicit CheckpointSchedule(const OutputSpec& o) : every_(o.checkpoint_every), seconds_(o.checkpoint_seconds) {}
+  bool enabled() const { return every_ > 0 || seconds_ > 0; }
+  bool due(long step) const {
+    return (every_ > 0 && step % every_ == 0) || (seconds_ > 0 && seconds_since(last_) >= seconds_);
+  }
+  void written() { last_ = Clock::now(); }
+
+ private:
+  long every_;
+  double seconds_;
+  Clock::time_point last_ = Clock::now();
 };
 
 // The progress line, at most every output.progress_seconds.
@@ -258,21 +298,30 @@ std::string bad_particle_message(const Particles<D>& p, std::size_t i, long step
 template <int D>
 class SurfaceSeries {
  public:
-  SurfaceSeries(const ProblemSpec& spec, const Particles<D>& p, const std::filesystem::path& dir)
+  // The centre is the initial one: from the particles at t = 0, or a restart's checkpoint
+  // (`start.time` > 0), whose surface.csv keeps its rows before that time.
+  SurfaceSeries(const ProblemSpec& spec, const Particles<D>& p, const std::filesystem::path& dir,
+                CheckpointState& start)
       : every_(spec.output.surface_every) {
     bool free = false;
     for (int k = 0; k < D; ++k) free |= spec.boundary[k][0] == BoundaryKind::FreeSurface || spec.boundary[k][1] == BoundaryKind::FreeSurface;
     if (!free) return;
+    const bool resumed = start.step > 0;
     if (!spec.output.surface_center.empty()) {
       center_ = to_vec<D>(spec.output.surface_center);
+    } else if (resumed) {
+      for (int k = 0; k < D; ++k) center_[k] = start.surface_center[k];
     } else if (spec.geometry_alpha == 0) {
       double mass = 0.0;
       for (std::size_t i = 0; i < p.size(); ++i) center_ += p.m[i] * p.x[i], mass += p.m[i];
       center_ /= mass;
     }
-    file_ = std::fopen((dir / "surface.csv").c_str(), "w");
-    if (!file_) throw std::runtime_error(fmt::format("cannot write {}", (dir / "surface.csv").string()));
-    std::fprintf(file_, "t,mean_radius,min_radius,max_radius,particles\n");
+    for (int k = 0; k < D; ++k) start.surface_center[k] = center_[k];
+    const std::filesystem::path file = dir / "surface.csv";
+    if (resumed) keep_rows_before(file, start.time);
+    file_ = std::fopen(file.c_str(), resumed && std::filesystem::exists(file) ? "a" : "w");
+    if (!file_) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
+    if (std::ftell(file_) == 0) std::fprintf(file_, "t,mean_radius,min_radius,max_radius,particles\n");
   }
   ~SurfaceSeries() {
     if (file_) std::fclose(file_);
@@ -299,25 +348,47 @@ class SurfaceSeries {
   std::FILE* file_ = nullptr;
 };
 
-// The native LP stepper: CFL (or fixed) steps, shortened to land on output times.
+// The first output time after t (a restart at an output time has written that one).
+std::size_t next_output_after(const ProblemSpec& spec, double t) {
+  const auto& times = spec.output.times;
+  return static_cast<std::size_t>(std::upper_bound(times.begin(), times.end(), t) - times.begin());
+}
+
+// The native LP stepper: CFL (or fixed) steps, shortened to land on output times. Starts from
+// `start` (t = 0, or a restart's checkpoint), which the checkpoints it writes copy.
 template <int D>
-LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out, StopConditions& stop) {
+LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out, StopConditions& stop,
+                       CheckpointState start) {
   NativeStepper<D> stepper(scene.box, scene.boundary, scene.materials, native_options(spec));
   Particles<D>& p = scene.particles;
   LoopTotals tot;
   Progress progress(spec.output.progress_seconds, spec.time.end_time);
   const double t_end = spec.time.end_time;
   double& t = tot.t;
-  long step = 0;
+  t = start.time;
+  long step = start.step;
+  stepper.resume_at(step);
+  if (!start.history.empty()) stepper.restore_history(start.history);
   double t_prepare = 0.0, t_step = 0.0;
   Particles<D> last_good;
   double t_last_good = 0.0;
   long step_last_good = 0;
   bool unstable = false;
-  SurfaceSeries<D> surface(spec, p, out.dir());
-  for (std::size_t next_output = 0; next_output < spec.output.times.size();) {
-    if (step >= spec.time.max_steps) {
+  SurfaceSeries<D> surface(spec, p, out.dir(), start);
+  CheckpointSchedule schedule(spec.output);
+  double dt_last = start.dt;
+  auto checkpoint = [&] {
+    CheckpointState c = start;
+    c.time = t, c.step = step, c.dt = dt_last;
+    c.rhs_evaluations = start.rhs_evaluations + stepper.counters().sweeps;
+    c.history = stepper.history();
+    out.checkpoint(p, c);
+    schedule.written();
+  };
+  for (std::size_t next_output = next_output_after(spec, t); next_output < spec.output.times.size();) {
+    if (step >= spec.time.max_steps) {  // a valid state: --restart with a larger time.max_steps continues it
       tot.failure = fmt::format("reached time.max_steps = {} at t = {:.6g}", spec.time.max_steps, t);
+      checkpoint();
       break;
     }
     auto t0 = Clock::now();
@@ -348,6 +419,7 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     t_step += seconds_since(t0) - operators;
     t_prepare += operators;
     t = lands ? t_target : t + dt;
+    dt_last = dt;
     ++step;
     if (const long bad = first_bad_particle(p, scene.materials); bad >= 0) {
       unstable = true;
@@ -371,8 +443,10 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     if (auto why = stop.reason(); why && next_output < spec.output.times.size()) {
       tot.interrupted = *why;
       if (!lands) out.snapshot(p, t, step);
+      checkpoint();
       break;
     }
+    if (schedule.enabled() && (schedule.due(step) || next_output == spec.output.times.size())) checkpoint();
   }
   if (surface.active() && tot.failure.empty()) {  // the final state's row (surface found afresh)
     const auto t0 = Clock::now();
@@ -390,7 +464,8 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   }
   const StepCounters& c = stepper.counters();
   tot.steps = step;
-  tot.rhs_evaluations = c.sweeps;
+  tot.steps_run = step - start.step;
+  tot.rhs_evaluations = start.rhs_evaluations + c.sweeps;
   tot.lowered_to_first_order = c.lowered_to_first_order;
   tot.kept_old_state = c.kept_old_state;
   tot.loop_seconds = t_prepare + t_step;
@@ -449,12 +524,20 @@ ArkodeOptions arkode_options(const ProblemSpec& spec, std::size_t state_size) {
 // Method of lines: the problem's form (src/forms) integrated by ARKODE, landing exactly on every
 // output time. The dt history goes to DIR/dt_history.csv.
 template <int D>
-LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out, StopConditions& stop) {
+LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& out, StopConditions& stop,
+                       const CheckpointState& start) {
   Particles<D>& p = scene.particles;
   const std::unique_ptr<Form<D>> form = make_form<D>(form_options(spec), scene.box, scene.boundary, scene.materials, p);
   Form<D>& sd = *form;
   std::vector<double> y(sd.state_size());
   sd.pack(p, y);
+  if (start.step > 0) {  // a restart: the integrator's own state and the form's history
+    if (start.ode_state.size() != y.size())
+      throw ConfigError(fmt::format("--restart: the checkpoint's ARKODE state has {} values, this problem's {}",
+                                    start.ode_state.size(), y.size()));
+    y = start.ode_state;
+    sd.restore_history(start.history);
+  }
   LoopTotals tot;
   Progress progress(spec.output.progress_seconds, spec.time.end_time);
   long begun = 0;
@@ -484,39 +567,87 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     progress.report(begun++, t, t - t_begun);
     t_begun = t;
   };
+  // Checkpoints at accepted steps inside an output interval: at a step that lands on an output
+  // time ARKODE returns its interpolated state there, which a restart would continue from in
+  // place of the integrator's own, so a checkpoint due there waits for the next step.
+  CheckpointSchedule schedule(spec.output);
+  double t_target = 0.0;
+  bool pending = false;
+  Particles<D> saved;
+  auto checkpoint = [&](const Particles<D>& state, std::span<const double> ode_state, double t, long steps, double dt,
+                        long rhs_evaluations, long rejected) {
+    CheckpointState c = start;
+    c.ode_state.assign(ode_state.begin(), ode_state.end());
+    c.history = sd.history();
+    c.time = t, c.step = start.step + steps, c.dt = dt;
+    c.rhs_evaluations = start.rhs_evaluations + rhs_evaluations;
+    c.rejected_steps = start.rejected_steps + rejected;
+    out.checkpoint(state, c);
+    schedule.written();
+    pending = false;
+  };
+  const ArkodeIntegrator* running = nullptr;
+  if (schedule.enabled())
+    sys.accepted_step = [&](long steps, double t, double dt, std::span<const double> state) {
+      pending = pending || schedule.due(start.step + steps);
+      if (!pending || t >= t_target) return;
+      saved = p;
+      sd.unpack(state, saved);
+      const ArkodeStats& st = running->stats();
+      checkpoint(saved, state, t, steps, dt, st.rhs_evaluations, st.attempts - st.steps);
+    };
   const auto t_loop = Clock::now();
   const double output_before = out.seconds();
-  const ArkodeOptions options = arkode_options(spec, y.size());
-  ArkodeIntegrator integrator(std::move(sys), y, 0.0, options);
-  for (const double t_target : spec.output.times) {
+  ArkodeOptions options = arkode_options(spec, y.size());
+  options.max_steps = std::max(1L, options.max_steps - start.step);
+  const bool adaptive = !options.fixed_dt && !options.cfl_fixed;
+  if (adaptive && start.step > 0 && !options.initial_dt && start.dt > 0) options.initial_dt = start.dt;
+  ArkodeIntegrator integrator(std::move(sys), y, start.time, options);
+  running = &integrator;
+  for (std::size_t k = next_output_after(spec, start.time); k < spec.output.times.size(); ++k) {
+    t_target = spec.output.times[k];
     const EvolveResult r = integrator.evolve_to(t_target, y);
     sd.unpack(y, p);
     tot.t = r.t;
-    const long steps = integrator.stats().steps;
+    const long steps = start.step + integrator.stats().steps;
     if (!r.ok()) {
-      tot.failure = fmt::format("ARKODE stopped at t = {:.9g} after {} steps: {} ({})", r.t, steps, r.message, r.flag_name);
+      tot.failure = r.flag_name == "ARK_TOO_MUCH_WORK"
+                        ? fmt::format("reached time.max_steps = {} at t = {:.6g}", spec.time.max_steps, r.t)
+                        : fmt::format("ARKODE stopped at t = {:.9g} after {} steps: {} ({})", r.t, steps, r.message,
+                                      r.flag_name);
       if (const auto& bad = sd.last_invalid())
         tot.failure += "; in the last refused state " +
                        particle_state(bad->index, bad->id, bad->P, bad->V, bad->speed, {bad->x.data(), D});
       out.write(p, r.t, steps, out.dir() / "last_good.h5");  // y holds the last accepted state
+      if (r.flag_name == "ARK_TOO_MUCH_WORK") {  // a valid state: --restart with a larger time.max_steps continues it
+        const ArkodeStats& st = integrator.stats();
+        checkpoint(p, y, r.t, st.steps, st.history.empty() ? start.dt : st.history.back().dt, st.rhs_evaluations,
+                   st.attempts - st.steps);
+      }
       break;
     }
     if (const long bad = first_bad_particle(p, scene.materials); bad >= 0) {
       tot.failure = bad_particle_message(p, static_cast<std::size_t>(bad), steps, r.t);
       break;
     }
+    const ArkodeStats& st = integrator.stats();
+    const double dt = st.history.empty() ? start.dt : st.history.back().dt;
     if (r.interrupted && r.t < t_target) {
       out.snapshot(p, r.t, steps);
+      checkpoint(p, y, r.t, st.steps, dt, st.rhs_evaluations, st.attempts - st.steps);
       break;
     }
     out.snapshot(p, t_target, steps);
+    if (schedule.enabled() && k + 1 == spec.output.times.size())
+      checkpoint(p, y, t_target, st.steps, dt, st.rhs_evaluations, st.attempts - st.steps);
   }
   tot.loop_seconds = seconds_since(t_loop) - (out.seconds() - output_before);
   const ArkodeStats& st = integrator.stats();
   const FormCounters& mc = sd.counters();
-  tot.steps = st.steps;
-  tot.rhs_evaluations = st.rhs_evaluations;
-  tot.rejected_steps = st.attempts - st.steps;
+  tot.steps = start.step + st.steps;
+  tot.steps_run = st.steps;
+  tot.rhs_evaluations = start.rhs_evaluations + st.rhs_evaluations;
+  tot.rejected_steps = start.rejected_steps + st.attempts - st.steps;
   tot.timings = {{"integrator_and_rhs", tot.loop_seconds}};
   const ComponentSeconds& cs = sd.seconds();
   add_components<D>(tot, scene.boundary, true, cs, sd.search_used(),
@@ -547,10 +678,17 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   a["neighbor_rebuilds_in_rhs"] = mc.rebuilds_in_rhs;
   a["neighbor_lists_reused"] = mc.lists_reused;
   tot.extra["arkode"] = a;
+  // A restart continues the history written before its checkpoint.
+  const std::filesystem::path history_file = out.dir() / "dt_history.csv";
   std::string history = "t,dt,failed_attempts,stability_limited\n";
+  if (start.step > 0 && std::filesystem::exists(history_file)) {
+    keep_rows_before(history_file, start.time);
+    std::ifstream in(history_file);
+    history.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
   for (const DtRecord& h : st.history)
     history += fmt::format("{:.17g},{:.17g},{},{}\n", h.t, h.dt, h.failed_attempts, h.stability_limited ? 1 : 0);
-  write_file_atomically(out.dir() / "dt_history.csv", history);
+  write_file_atomically(history_file, history);
   return tot;
 }
 
@@ -591,19 +729,44 @@ template <int D>
 int run(const ProblemSpec& spec, const std::filesystem::path& dir, const RunControls& controls) {
   const auto t_start = Clock::now();
   // A scene or a reference the problem cannot have is bad input: fail before any output.
+  // A restart reads its checkpoint first: a file that is not this problem's is bad input.
+  std::optional<Checkpoint<D>> resumed;
+  if (!controls.restart.empty()) {
+    std::error_code ec;
+    if (!std::filesystem::equivalent(controls.restart.parent_path().empty() ? "." : controls.restart.parent_path(), dir, ec))
+      throw ConfigError(fmt::format("--restart {}: a restart continues in the checkpoint's directory, not {}",
+                                    controls.restart.string(), dir.string()));
+    resumed = read_restart<D>(spec, controls.restart);
+  }
   Scene<D> scene = set_up_or_bad_input(spec, [&] { return build_scene<D>(spec); });
   set_up_or_bad_input(spec, [&] { return make_reference<D>(spec, 0.0); });
   Particles<D>& p = scene.particles;
+  if (resumed) p = std::move(resumed->particles);
   const std::size_t n = p.size();
   if (n == 0) throw ConfigError(fmt::format("{}: the fluid objects contain no particles", spec.path));
 
-  const RunDirectory claimed(dir, controls.overwrite);
-  RunOutput<D> out(spec, dir, scene.materials);
-  if (spec.output.initial_snapshot) out.snapshot(p, 0.0, 0);
-  const Totals<D> totals_start = totals(p, scene.materials);
+  CheckpointState start;
+  Totals<D> totals_start;
+  if (resumed) {
+    start = std::move(resumed->state);
+    totals_start.mass = start.mass0, totals_start.energy = start.energy0, totals_start.momentum_scale = start.momentum_scale0;
+    for (int k = 0; k < D; ++k) totals_start.momentum[k] = start.momentum0[k];
+  } else {
+    totals_start = totals(p, scene.materials);
+    start.integrator = spec.time.integrator;
+    start.mass0 = totals_start.mass, start.energy0 = totals_start.energy, start.momentum_scale0 = totals_start.momentum_scale;
+    for (int k = 0; k < D; ++k) start.momentum0[k] = totals_start.momentum[k];
+  }
+  const int kept_snapshots = static_cast<int>(start.snapshots.size());
+  const double resumed_time = start.time;
+  const long resumed_step = start.step;
+  const RunDirectory claimed = resumed ? RunDirectory(dir, kept_snapshots) : RunDirectory(dir, controls.overwrite);
+  RunOutput<D> out(spec, dir, scene.materials, std::move(start.snapshots));
+  start.snapshots.clear();
+  if (!resumed && spec.output.initial_snapshot) out.snapshot(p, 0.0, 0);
   StopConditions stop(dir, controls.wall_seconds);
-  const LoopTotals tot = spec.time.integrator == "arkode" ? arkode_loop<D>(spec, scene, out, stop)
-                                                          : native_loop<D>(spec, scene, out, stop);
+  const LoopTotals tot = spec.time.integrator == "arkode" ? arkode_loop<D>(spec, scene, out, stop, start)
+                                                          : native_loop<D>(spec, scene, out, stop, start);
   const double t = tot.t;
 
   const auto t_errors = Clock::now();
@@ -615,7 +778,7 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir, const RunCont
   if (failure.empty() && !reference_name.empty() && !all_finite(errors))
     failure = fmt::format("the error norms against {} at t = {:.9g} are not finite", reference_name, t);
   const double wall = seconds_since(t_start);
-  const double updates_per_second = tot.loop_seconds > 0 ? double(n) * double(tot.steps) / tot.loop_seconds : 0.0;
+  const double updates_per_second = tot.loop_seconds > 0 ? double(n) * double(tot.steps_run) / tot.loop_seconds : 0.0;
 
   JsonValue summary = JsonValue::object();
   summary["problem"] = spec.name;
@@ -633,6 +796,22 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir, const RunCont
   summary["particle_updates_per_second"] = updates_per_second;
   summary["final_time"] = t;
   summary["snapshots"] = out.snapshots();
+  if (resumed) {
+    JsonValue r = JsonValue::object();
+    r["checkpoint"] = controls.restart.string();
+    r["time"] = resumed_time;
+    r["step"] = static_cast<std::int64_t>(resumed_step);
+    r["steps_run"] = static_cast<std::int64_t>(tot.steps_run);
+    summary["restart"] = r;
+  }
+  if (out.checkpoints() > 0) {
+    JsonValue c = JsonValue::object();
+    c["file"] = (dir / "checkpoint.h5").string();
+    c["written"] = out.checkpoints();
+    c["time"] = out.last_checkpoint().first;
+    c["step"] = static_cast<std::int64_t>(out.last_checkpoint().second);
+    summary["checkpoint"] = c;
+  }
   JsonValue invalid = JsonValue::object();
   invalid["lowered_to_first_order"] = tot.lowered_to_first_order;
   invalid["kept_old_state"] = tot.kept_old_state;
@@ -694,8 +873,11 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir, const RunCont
     return 1;
   }
   if (!tot.interrupted.empty()) {
-    std::fprintf(stderr, "lpm: interrupted by %s at t = %.9g after %ld steps; that state is the last snapshot\n",
-                 tot.interrupted.c_str(), t, tot.steps);
+    std::fprintf(stderr,
+                 "lpm: interrupted by %s at t = %.9g after %ld steps; that state is the last snapshot and "
+                 "%s (continue with lpm run %s --restart %s)\n",
+                 tot.interrupted.c_str(), t, tot.steps, (dir / "checkpoint.h5").c_str(), spec.path.c_str(),
+                 (dir / "checkpoint.h5").c_str());
     return 3;
   }
   return 0;

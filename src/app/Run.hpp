@@ -16,6 +16,7 @@ namespace lpm {
 struct RunControls {
   double wall_seconds = 0.0;  // > 0: stop cleanly after this much wall time (lpm run --wall-time)
   bool overwrite = false;     // replace an earlier run's files in the directory (lpm run --overwrite)
+  std::filesystem::path restart;  // continue from this checkpoint (lpm run --restart; app/Restart.hpp)
 };
 int run_problem(const ProblemSpec& spec, const std::filesystem::path& output, const RunControls& controls = {});
 

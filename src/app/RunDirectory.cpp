@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 #include <string>
 #include <vector>
@@ -22,14 +23,15 @@ namespace {
 // What a run leaves in its directory (the lock file itself is not one).
 bool run_file(const std::string& name) {
   if (name.starts_with("snapshot_") && (name.ends_with(".h5") || name.ends_with(".h5.tmp"))) return true;
-  for (const char* f : {"snapshots.xmf", "summary.json", "surface.csv", "dt_history.csv", "last_good.h5", "stop"})
+  for (const char* f : {"snapshots.xmf", "summary.json", "surface.csv", "dt_history.csv", "last_good.h5", "checkpoint.h5",
+                        "stop"})
     if (name == f || name == std::string(f) + ".tmp") return true;
   return false;
 }
 
 }  // namespace
 
-RunDirectory::RunDirectory(const fs::path& dir, bool overwrite) {
+void RunDirectory::lock(const fs::path& dir) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw ConfigError(fmt::format("cannot create the output directory {}: {}", dir.string(), ec.message()));
@@ -42,6 +44,32 @@ RunDirectory::RunDirectory(const fs::path& dir, bool overwrite) {
     throw ConfigError(fmt::format("another lpm run is writing into {} (it holds {}); use another --output",
                                   dir.string(), lock.string()));
   }
+}
+
+RunDirectory::RunDirectory(const fs::path& dir, int kept_snapshots) {
+  lock(dir);
+  std::error_code ec;
+  std::vector<fs::path> stale;
+  for (const auto& entry : fs::directory_iterator(dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (!run_file(name) || name == "checkpoint.h5" || name == "surface.csv" || name == "dt_history.csv" ||
+        name == "snapshots.xmf")
+      continue;
+    int index = -1;
+    if (name.ends_with(".h5") && std::sscanf(name.c_str(), "snapshot_%d.h5", &index) == 1 && index >= 0 &&
+        index < kept_snapshots && name == fmt::format("snapshot_{:05d}.h5", index))
+      continue;
+    stale.push_back(entry.path());
+  }
+  for (const fs::path& f : stale) {
+    fs::remove(f, ec);
+    if (ec) throw ConfigError(fmt::format("--restart: cannot remove {}: {}", f.string(), ec.message()));
+  }
+}
+
+RunDirectory::RunDirectory(const fs::path& dir, bool overwrite) {
+  lock(dir);
+  std::error_code ec;
   std::vector<fs::path> earlier;
   for (const auto& entry : fs::directory_iterator(dir, ec))
     if (run_file(entry.path().filename().string())) earlier.push_back(entry.path());

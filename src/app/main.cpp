@@ -95,6 +95,10 @@ int main(int argc, char** argv) {
   lpm::RunControls controls;
   run->add_flag("--overwrite", controls.overwrite,
                 "Replace the files of an earlier run in the output directory (else such a directory is refused)");
+  std::string restart;
+  run->add_option("--restart", restart,
+                  "Continue the run of this checkpoint (DIR/checkpoint.h5), in its directory DIR; the problem must be "
+                  "the checkpoint's, except time.end_time, time.max_steps and output.*");
   double& wall_time = controls.wall_seconds;
   run->add_option("--wall-time", wall_time,
                   "Stop cleanly after this many seconds (the step in progress ends, its snapshot is written, exit 3)")
@@ -138,7 +142,10 @@ int main(int argc, char** argv) {
       return 0;
     }
     lpm::install_stop_handlers();
-    return lpm::run_problem(spec, std::filesystem::path(output.empty() ? spec.output.directory : output), controls);
+    controls.restart = restart;
+    std::filesystem::path dir = output.empty() ? spec.output.directory : output;
+    if (!restart.empty() && output.empty()) dir = controls.restart.has_parent_path() ? controls.restart.parent_path() : ".";
+    return lpm::run_problem(spec, dir, controls);
   } catch (const lpm::ConfigError& e) {
     std::fprintf(stderr, "lpm: error: %s\n", e.what());
     return 2;

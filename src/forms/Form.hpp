@@ -15,7 +15,9 @@
 #include <cstdint>
 #include <optional>
 #include <span>
+#include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "geometry/Stopwatch.hpp"
 #include "neighbors/NeighborSearch.hpp"
@@ -85,6 +87,14 @@ class Form {
   virtual std::optional<SearchMethod> search_used() const = 0;
   // What the form computes, one line for the run summary's components.
   virtual std::string description() const = 0;
+  // What a restart needs of the form's history besides y to continue as the run would have
+  // (checkpoints store it): nothing by default. restore_history takes it back on a form built
+  // from the checkpoint's particles, before its first begin_step; std::invalid_argument for data
+  // of the wrong size.
+  virtual std::vector<double> history() const { return {}; }
+  virtual void restore_history(std::span<const double> data) {
+    if (!data.empty()) throw std::invalid_argument("this form keeps no history to restore");
+  }
 };
 
 }  // namespace lpm

@@ -410,9 +410,19 @@ struct ArkodeIntegrator::Impl {
       if (t + dt > failure_horizon) recoveries = 0;
       if (flag == ARK_TSTOP_RETURN) {
         t = tout;
+        if (system.accepted_step && guarded("accepted_step", t, [&] {
+              system.accepted_step(accepted, t, dt, state);
+              return 0;
+            }) != 0)
+          return call_failure(ARK_POSTPROCESS_STEP_FAIL, "accepted_step");
         return {flag, flag_name(*calls, flag), {}, t};
       }
       t = tret;
+      if (system.accepted_step && guarded("accepted_step", t, [&] {
+              system.accepted_step(accepted, t, dt, state);
+              return 0;
+            }) != 0)
+          return call_failure(ARK_POSTPROCESS_STEP_FAIL, "accepted_step");
       if (system.stop_requested && system.stop_requested()) return {flag, flag_name(*calls, flag), {}, t, true};
     }
   }

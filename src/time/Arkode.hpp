@@ -36,6 +36,10 @@ struct OdeSystem {
   std::function<int(double t, std::span<const double> y)> check_state;
   // Optional: asked after every accepted step; true ends evolve_to there (EvolveResult::interrupted).
   std::function<bool()> stop_requested;
+  // Optional: called after every accepted step with the steps accepted so far, the step's end
+  // time and size, and its state (e.g. to write checkpoints). At a step that lands on evolve_to's
+  // tout, t is tout and y ARKODE's interpolated state there.
+  std::function<void(long steps, double t, double dt, std::span<const double> y)> accepted_step;
 };
 
 // Step-size modes: fixed_dt set -> fixed steps; cfl_fixed -> every step is stable_dt(t, y) of its

@@ -297,7 +297,7 @@ void NativeStepper<D>::step_sweeps(Particles<D>& p, double dt) {
   for (int k = 0; k < D - 1; ++k) seq[k] = {k, 0.5};
   seq[D - 1] = {D - 1, 1.0};
   for (int k = D - 2; k >= 0; --k) seq[2 * D - 2 - k] = {k, 0.5};
-  if (options_.alternate_sweeps && (counters_.steps % 2 == 1)) {
+  if (options_.alternate_sweeps && ((step_offset_ + counters_.steps) % 2 == 1)) {
     for (auto& [axis, frac] : seq) axis = D - 1 - axis;
   }
   double extension_seconds = 0.0;  // image fields: counted as images, not as the update
@@ -325,6 +325,24 @@ void NativeStepper<D>::step_sweeps(Particles<D>& p, double dt) {
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t i = 0; i < n; ++i) p.x[i] = box_.wrap(p.x[i] + 0.5 * dt * (u_old_[i] + p.u[i]));
   if (radial) radial_source(p, 0.5 * dt);
+}
+
+template <int D>
+std::vector<double> NativeStepper<D>::history() const {
+  const PairwiseScratch<D>& s = pairwise_scratch_;
+  std::vector<double> h(s.kernel_scale.begin(), s.kernel_scale.end());
+  for (const std::int64_t id : s.kernel_ids) h.push_back(static_cast<double>(id));  // ids below 2^53
+  return h;
+}
+
+template <int D>
+void NativeStepper<D>::restore_history(std::span<const double> data) {
+  if (data.size() % 2 != 0) throw std::invalid_argument("NativeStepper::restore_history: an odd number of values");
+  const std::size_t n = data.size() / 2;
+  PairwiseScratch<D>& s = pairwise_scratch_;
+  s.kernel_scale.assign(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(n));
+  s.kernel_ids.resize(n);
+  for (std::size_t i = 0; i < n; ++i) s.kernel_ids[i] = static_cast<std::int64_t>(data[n + i]);
 }
 
 template class NativeStepper<1>;

@@ -71,6 +71,13 @@ class NativeStepper {
   // operators here: they depend on dt, see build_operators).
   void step(Particles<D>& p, double dt);
 
+  // Continues a run at its step `step` (a restart): the sweep order alternates with the step count.
+  void resume_at(long step) { step_offset_ = step; }
+  // What a restart needs besides the particles: the flux form's kernel-volume scales and the ids
+  // they belong to ([scale..., id...]; empty otherwise). restore_history takes them back.
+  std::vector<double> history() const;
+  void restore_history(std::span<const double> data);
+
   const StepCounters& counters() const { return counters_; }
   // Wall seconds of prepare() and step() by component, accumulated.
   const ComponentSeconds& seconds() const { return seconds_; }
@@ -124,6 +131,7 @@ class NativeStepper {
   std::vector<Vec<D>> u_old_;
   std::vector<double> sorted_x_;          // conservative form: positions along x, sorted
   double l_min_ = 0.0;
+  long step_offset_ = 0;  // steps before this stepper's first (resume_at)
 };
 
 }  // namespace lpm

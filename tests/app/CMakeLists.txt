@@ -14,3 +14,8 @@ set_tests_properties(every_problem_every_integrator PROPERTIES LABELS fast)
 add_test(NAME conservation_totals COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_conservation.py
          $<TARGET_FILE:lpm> ${PROJECT_SOURCE_DIR})
 set_tests_properties(conservation_totals PROPERTIES LABELS fast)
+# Checkpoint and restart: restarted runs end bit for bit as uninterrupted ones (native, ARKODE at
+# fixed and CFL steps; adaptive within tolerance), and bad checkpoints are refused with exit 2.
+add_test(NAME lpm_restart COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_restart.py $<TARGET_FILE:lpm>
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(lpm_restart PROPERTIES LABELS fast)

@@ -46,6 +46,12 @@ PairwiseForm<D>::PairwiseForm(const Box<D>& box, const BoundaryKinds<D>& boundar
 }
 
 template <int D>
+void PairwiseForm<D>::restore_history(std::span<const double> data) {
+  check_size(data.size(), kernel_scale_.size(), "restore_history");
+  kernel_scale_.assign(data.begin(), data.end());
+}
+
+template <int D>
 void PairwiseForm<D>::pack(const Particles<D>& p, std::span<double> y) const {
   const std::size_t n = particle_count();
   check_size(p.size(), n, "pack (particles)");

@@ -108,6 +108,12 @@ class PairwiseForm final : public Form<D> {
   // images (mirrors), neighbors (candidates and pairs) in begin_step; update: the rates in rhs.
   const ComponentSeconds& seconds() const override { return seconds_; }
   std::optional<SearchMethod> search_used() const override { return SearchMethod::KdTree; }
+  // Kernel volumes: kernel_scale (set from the initial state, which a restart must keep). The
+  // first begin_step after a restart takes V from the pairs at the checkpoint's positions where the
+  // run took the previous step's, so such a restart departs from the run by that change of the
+  // sums (the native stepper carries V in its state and restarts exactly).
+  std::vector<double> history() const override { return kernel_scale_; }
+  void restore_history(std::span<const double> data) override;
   std::string description() const override;
   const PairwiseOptions& options() const { return options_; }
 

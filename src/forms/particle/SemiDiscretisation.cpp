@@ -164,6 +164,29 @@ void SemiDiscretisation<D>::build_list() {
 }
 
 template <int D>
+std::vector<double> SemiDiscretisation<D>::history() const {
+  std::vector<double> h = {radius_, skin_length_};
+  for (const Vec<D>& x : built_at_)
+    for (int k = 0; k < D; ++k) h.push_back(x[k]);
+  return h;
+}
+
+template <int D>
+void SemiDiscretisation<D>::restore_history(std::span<const double> data) {
+  if (data.size() != 2 + D * built_at_.size())
+    throw std::invalid_argument("SemiDiscretisation::restore_history: " + std::to_string(data.size()) +
+                                " values for " + std::to_string(built_at_.size()) + " particles");
+  const ScopedSeconds timed(seconds_.neighbors);
+  radius_ = data[0];
+  skin_length_ = data[1];
+  for (std::size_t i = 0; i < built_at_.size(); ++i)
+    for (int k = 0; k < D; ++k) built_at_[i][k] = data[2 + D * i + k];
+  // The list of that build: the same search at the same positions.
+  const std::span<const Vec<D>> x(built_at_);
+  search_used_ = search_.find(x, x, box_, radius_ + skin_length_, options_.search, true, verlet_);
+}
+
+template <int D>
 void SemiDiscretisation<D>::begin_step(std::span<const double> y) {
   try {
     if (check_and_load(y) > 0) return;  // rhs reports it

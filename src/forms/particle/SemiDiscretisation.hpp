@@ -123,6 +123,10 @@ class SemiDiscretisation final : public Form<D> {
 
   // Inspection, as of the last rhs or stable_dt: the radius r, the sources (fluid positions,
   // wrapped, then images) and the neighbour lists within r of every fluid particle among them.
+  // The list's radius and skin and the positions it was built at (fixed between builds, so a
+  // restart needs them to choose the same stencils): [radius, skin length, built_at_...].
+  std::vector<double> history() const override;
+  void restore_history(std::span<const double> data) override;
   double radius() const { return radius_; }
   std::span<const Vec<D>> sources() const { return sources_; }
   const NeighborList& neighbors() const { return neighbors_; }

@@ -518,6 +518,14 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
                   "Problems with a free surface: steps between rows of DIR/surface.csv (t, mean_radius, min_radius, "
                   "max_radius of the surface particles about output.surface_center).");
   out.require(p.output.surface_every >= 1, "surface_every", "must be >= 1");
+  p.output.checkpoint_every =
+      out.integer("checkpoint_every", 0,
+                  "Steps between checkpoints DIR/checkpoint.h5, the whole state for lpm run --restart (0: none; "
+                  "a stopped run writes one anyway, and a run that writes any writes one at its end).");
+  out.require(p.output.checkpoint_every >= 0, "checkpoint_every", "must be >= 0");
+  p.output.checkpoint_seconds =
+      out.number("checkpoint_seconds", 0.0, "Wall seconds between checkpoints DIR/checkpoint.h5 (0: none).");
+  out.require(p.output.checkpoint_seconds >= 0, "checkpoint_seconds", "must be >= 0");
   if (out.has("surface_center"))
     p.output.surface_center =
         vec_of(out, "surface_center", dim,

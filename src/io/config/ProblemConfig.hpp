@@ -108,6 +108,8 @@ struct OutputSpec {
   bool initial_snapshot = true;
   double progress_seconds = 2.0;
   long surface_every = 1;             // steps between rows of DIR/surface.csv
+  long checkpoint_every = 0;          // steps between checkpoints (0: none)
+  double checkpoint_seconds = 0.0;    // wall seconds between checkpoints (0: none)
   std::vector<double> surface_center;  // empty: the fluid's initial centre of mass (r = 0 when radial)
 };
 const std::vector<std::string>& output_field_names();

@@ -85,8 +85,15 @@ class SnapshotFileWriter {
  public:
   explicit SnapshotFileWriter(fs::path reported_name) : name_(std::move(reported_name)) {}
 
-  Handle create_file(const fs::path& path) const {
-    return opened(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT), H5Fclose,
+  // A file in memory only; `path` names it for HDF5 (nothing is created there).
+  // `userblock` > 0 leaves that many bytes at the start of the file to the caller.
+  Handle create_memory_file(const fs::path& path, std::size_t userblock) const {
+    Handle access = opened(H5Pcreate(H5P_FILE_ACCESS), H5Pclose, "creating a file access list");
+    constexpr std::size_t grow_by = std::size_t(1) << 20;
+    check(H5Pset_fapl_core(access.get(), grow_by, /*backing_store=*/0), "selecting the in-memory driver");
+    Handle creation = opened(H5Pcreate(H5P_FILE_CREATE), H5Pclose, "creating a file creation list");
+    if (userblock > 0) check(H5Pset_userblock(creation.get(), userblock), "reserving the user block");
+    return opened(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, creation.get(), access.get()), H5Fclose,
                   "creating the file");
   }
 
@@ -221,12 +228,30 @@ void write_particles(const SnapshotFileWriter& w, hid_t root, const SnapshotArra
   w.check(group.close(), "closing group particles");
 }
 
-void write_hdf5(const fs::path& tmp, const fs::path& file, const SnapshotArrays& arrays,
-                double time, long step, int index, const RunMetadata& metadata,
-                const std::vector<std::string>& fields) {
+void write_appendix(const SnapshotFileWriter& w, hid_t root, const SnapshotAppendix& a) {
+  Handle group = w.create_group(root, a.group.c_str());
+  const hid_t g = group.get();
+  for (const auto& [name, value] : a.doubles)
+    w.scalar_attribute(g, name.c_str(), H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, value);
+  for (const auto& [name, value] : a.integers)
+    w.scalar_attribute(g, name.c_str(), H5T_STD_I64LE, H5T_NATIVE_INT64, value);
+  for (const auto& [name, value] : a.strings) w.string_attribute(g, name.c_str(), value);
+  for (const auto& [name, values] : a.double_arrays) w.doubles(g, name, values);
+  for (const auto& [name, values] : a.integer_arrays)
+    w.array_dataset(g, name, H5T_STD_I64LE, H5T_NATIVE_INT64, values.size(), 1, values.data());
+  w.check(group.close(), fmt::format("closing group {}", a.group));
+}
+
+// The file is built in memory (HDF5's core driver without a backing store) and its image written
+// by write_file_atomically: HDF5 never writes to the disk itself. A full disk is then one failed
+// write of ours, reported and cleaned up; HDF5 writing its own file there failed inside H5Fclose
+// and left a half-closed file that its exit handlers crashed on (SIGSEGV in H5F__close_cb).
+std::vector<char> hdf5_image(const fs::path& file, const SnapshotArrays& arrays, double time, long step, int index,
+                             const RunMetadata& metadata, const std::vector<std::string>& fields,
+                             const SnapshotAppendix* appendix, std::size_t userblock) {
   H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
   const SnapshotFileWriter w(file);
-  Handle h5 = w.create_file(tmp);
+  Handle h5 = w.create_memory_file(file, userblock);
   const hid_t root = h5.get();
   const auto step64 = static_cast<std::int64_t>(step);
   const auto dimension = static_cast<std::int32_t>(arrays.dimension);
@@ -239,7 +264,14 @@ void write_hdf5(const fs::path& tmp, const fs::path& file, const SnapshotArrays&
   w.scalar_attribute(root, "format_version", H5T_STD_I32LE, H5T_NATIVE_INT32, format_version);
   write_particles(w, root, arrays, fields);
   write_metadata(w, root, metadata);
+  if (appendix) write_appendix(w, root, *appendix);
+  w.check(H5Fflush(root, H5F_SCOPE_GLOBAL), "flushing the file");
+  const ssize_t size = H5Fget_file_image(root, nullptr, 0);
+  if (size < 0) w.check(-1, "sizing the file image");
+  std::vector<char> image(static_cast<std::size_t>(size));
+  if (H5Fget_file_image(root, image.data(), image.size()) != size) w.check(-1, "copying the file image");
   w.check(h5.close(), "closing the file");
+  return image;
 }
 
 void require_size(const fs::path& file, std::string_view what, std::size_t size,
@@ -312,11 +344,12 @@ std::string hdf5_version() {
 }
 
 template <int D>
-SnapshotRecord write_snapshot(
+SnapshotImage snapshot_image(
     const fs::path& file, const Particles<D>& particles, std::span<const double> internal_energy,
     double time, long step, int index, const RunMetadata& metadata,
     const std::vector<std::string>& requested,
-    const std::vector<std::pair<std::string, std::span<const double>>>& extra_fields) {
+    const std::vector<std::pair<std::string, std::span<const double>>>& extra_fields,
+    const SnapshotAppendix* appendix, std::size_t userblock) {
   static_assert(D >= 1 && D <= 3);
   const std::size_t n = particles.size();
   require_size(file, "velocity", particles.u.size(), n);
@@ -350,31 +383,37 @@ SnapshotRecord write_snapshot(
     arrays.extra.emplace_back(name, values);
   }
 
-  require_parent_directory(file);
-  const fs::path tmp = temporary_path(file);
-  const TemporaryFileGuard guard(tmp);
-  try {
-    write_hdf5(tmp, file, arrays, time, step, index, metadata, fields);
-  } catch (...) {
-    std::error_code ec;
-    fs::remove(tmp, ec);
-    throw;
-  }
-  commit_temporary(tmp, file);
-  return SnapshotRecord{file.filename().string(), time, step, index, n, fields};
+  return {hdf5_image(file, arrays, time, step, index, metadata, fields, appendix, userblock),
+          SnapshotRecord{file.filename().string(), time, step, index, n, fields}};
 }
 
-template SnapshotRecord write_snapshot<1>(
-    const fs::path&, const Particles<1>&, std::span<const double>, double, long, int,
-    const RunMetadata&, const std::vector<std::string>&,
-    const std::vector<std::pair<std::string, std::span<const double>>>&);
-template SnapshotRecord write_snapshot<2>(
-    const fs::path&, const Particles<2>&, std::span<const double>, double, long, int,
-    const RunMetadata&, const std::vector<std::string>&,
-    const std::vector<std::pair<std::string, std::span<const double>>>&);
-template SnapshotRecord write_snapshot<3>(
-    const fs::path&, const Particles<3>&, std::span<const double>, double, long, int,
-    const RunMetadata&, const std::vector<std::string>&,
-    const std::vector<std::pair<std::string, std::span<const double>>>&);
+template <int D>
+SnapshotRecord write_snapshot(
+    const fs::path& file, const Particles<D>& particles, std::span<const double> internal_energy,
+    double time, long step, int index, const RunMetadata& metadata,
+    const std::vector<std::string>& requested,
+    const std::vector<std::pair<std::string, std::span<const double>>>& extra_fields) {
+  require_parent_directory(file);
+  const SnapshotImage image =
+      snapshot_image(file, particles, internal_energy, time, step, index, metadata, requested, extra_fields);
+  write_file_atomically(file, {image.bytes.data(), image.bytes.size()});
+  return image.record;
+}
+
+
+#define LPM_SNAPSHOT_INSTANCES(D)                                                                         \
+  template SnapshotImage snapshot_image<D>(const fs::path&, const Particles<D>&, std::span<const double>, \
+                                           double, long, int, const RunMetadata&,                         \
+                                           const std::vector<std::string>&,                               \
+                                           const std::vector<std::pair<std::string, std::span<const double>>>&, \
+                                           const SnapshotAppendix*, std::size_t);                         \
+  template SnapshotRecord write_snapshot<D>(const fs::path&, const Particles<D>&, std::span<const double>, \
+                                            double, long, int, const RunMetadata&,                         \
+                                            const std::vector<std::string>&,                               \
+                                            const std::vector<std::pair<std::string, std::span<const double>>>&);
+LPM_SNAPSHOT_INSTANCES(1)
+LPM_SNAPSHOT_INSTANCES(2)
+LPM_SNAPSHOT_INSTANCES(3)
+#undef LPM_SNAPSHOT_INSTANCES
 
 }  // namespace lpm

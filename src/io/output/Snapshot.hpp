@@ -12,10 +12,11 @@
 //   /run/library_versions/   one string attribute per library
 //   /run/scheme_parameters/  one string attribute per parameter
 //
-// Every file is written to `snapshot_NNNNN.h5.tmp` and renamed when complete, so a crash never
-// leaves a truncated snapshot under the final name. Independent of the EOS: the caller passes
+// Every file is built in memory, written to `snapshot_NNNNN.h5.tmp` and renamed when complete,
+// so a crash or a full disk never leaves a truncated snapshot under the final name. Independent of the EOS: the caller passes
 // the internal energy.
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <span>
 #include <string>
@@ -60,7 +61,18 @@ struct SnapshotRecord {
 // "snapshot_NNNNN.h5" (at least five digits); throws std::invalid_argument if index < 0.
 std::string snapshot_file_name(int index);
 
-// Writes `file` atomically. `fields` selects the optional datasets: "velocity", "pressure",
+// A group of named values added to a file at the root (a checkpoint's /checkpoint): scalar
+// attributes (double, int64, string) and 1D datasets (double, int64).
+struct SnapshotAppendix {
+  std::string group;
+  std::vector<std::pair<std::string, double>> doubles;
+  std::vector<std::pair<std::string, std::int64_t>> integers;
+  std::vector<std::pair<std::string, std::string>> strings;
+  std::vector<std::pair<std::string, std::vector<double>>> double_arrays;
+  std::vector<std::pair<std::string, std::vector<std::int64_t>>> integer_arrays;
+};
+
+// Writes `file` atomically (built in memory, then written by write_file_atomically). `fields` selects the optional datasets: "velocity", "pressure",
 // "density", "specific_volume", "internal_energy", "material", or the name of an entry of
 // `extra_fields`; "position", "id" and "mass" are always written and may be listed too.
 // `internal_energy` must have one value per particle if requested (it may be empty otherwise).
@@ -73,6 +85,21 @@ SnapshotRecord write_snapshot(
     std::span<const double> internal_energy, double time, long step, int index,
     const RunMetadata& metadata, const std::vector<std::string>& fields,
     const std::vector<std::pair<std::string, std::span<const double>>>& extra_fields = {});
+
+// The bytes write_snapshot writes and its record, with `appendix` added and the first
+// `userblock` bytes (0, or a power of two >= 512) left free for the caller (HDF5's user block:
+// readers skip it). For checkpoints (Checkpoint.hpp). Throws as write_snapshot does.
+struct SnapshotImage {
+  std::vector<char> bytes;
+  SnapshotRecord record;
+};
+template <int D>
+SnapshotImage snapshot_image(
+    const std::filesystem::path& file, const Particles<D>& particles,
+    std::span<const double> internal_energy, double time, long step, int index,
+    const RunMetadata& metadata, const std::vector<std::string>& fields,
+    const std::vector<std::pair<std::string, std::span<const double>>>& extra_fields = {},
+    const SnapshotAppendix* appendix = nullptr, std::size_t userblock = 0);
 
 // The HDF5 library version in use, e.g. "1.10.8", for RunMetadata::library_versions.
 std::string hdf5_version();

@@ -19,6 +19,8 @@ class XdmfSeries {
  public:
   // Describes snapshots written into `directory`; writes nothing until the first add().
   explicit XdmfSeries(std::filesystem::path directory);
+  // Continues a series whose first snapshots are `earlier` (a restart); writes nothing until add().
+  XdmfSeries(std::filesystem::path directory, std::vector<SnapshotRecord> earlier);
 
   // Appends a snapshot and rewrites snapshots.xmf atomically.
   void add(SnapshotRecord record);
