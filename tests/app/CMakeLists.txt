@@ -19,3 +19,8 @@ set_tests_properties(conservation_totals PROPERTIES LABELS fast)
 add_test(NAME lpm_restart COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_restart.py $<TARGET_FILE:lpm>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(lpm_restart PROPERTIES LABELS fast)
+# A full disk at several fill levels (a tmpfs in a private mount namespace; skipped where none can
+# be mounted): exit 1 with one message, no crash, no temporary file, the earlier files whole.
+add_test(NAME lpm_disk_full COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_disk_full.py $<TARGET_FILE:lpm>
+         ${PROJECT_SOURCE_DIR})
+set_tests_properties(lpm_disk_full PROPERTIES LABELS fast SKIP_RETURN_CODE 77)
