@@ -13,6 +13,8 @@
 #include <limits>
 #include <optional>
 
+#include <unistd.h>
+
 #include "geometry/Threads.hpp"
 #include "io/output/AtomicFile.hpp"
 #include "io/output/Checkpoint.hpp"
@@ -730,6 +732,10 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir, const RunCont
   const auto t_start = Clock::now();
   // A scene or a reference the problem cannot have is bad input: fail before any output.
   // A restart reads its checkpoint first: a file that is not this problem's is bad input.
+  require_memory(spec, controls.max_memory);
+  const MemoryEstimate estimate = memory_estimate(spec, controls.max_memory);
+  std::fprintf(stderr, "%s: about %.0f particles, %.3g MiB estimated (limit %.3g MiB)\n", spec.name.c_str(),
+               estimate.particles, estimate.bytes / 1048576.0, estimate.limit / 1048576.0);
   std::optional<Checkpoint<D>> resumed;
   if (!controls.restart.empty()) {
     std::error_code ec;
@@ -941,7 +947,51 @@ NativeOptions native_options(const ProblemSpec& spec) {
   return opt;
 }
 
-void validate_run(const ProblemSpec& spec) {
+// The machine's available memory (MemAvailable of /proc/meminfo), or its physical memory.
+double available_memory() {
+  std::ifstream in("/proc/meminfo");
+  std::string key;
+  double kib = 0.0;
+  std::string unit;
+  while (in >> key >> kib >> unit)
+    if (key == "MemAvailable:") return kib * 1024.0;
+  return static_cast<double>(::sysconf(_SC_PHYS_PAGES)) * static_cast<double>(::sysconf(_SC_PAGESIZE));
+}
+
+MemoryEstimate memory_estimate(const ProblemSpec& spec, double max_memory) {
+  MemoryEstimate e;
+  e.particles = set_up_or_bad_input(spec, [&] {
+    switch (spec.dimension) {
+      case 1: return estimated_particles<1>(spec);
+      case 2: return estimated_particles<2>(spec);
+      default: return estimated_particles<3>(spec);
+    }
+  });
+  // Net peaks measured per particle (docs/performance.md, round 2: the 3D ball 5.8-7.9 KiB, the
+  // 2D disk 1.7-2.0 KiB), rounded up; 1D is far below its 1 KiB.
+  const double per_particle = spec.dimension == 1 ? 1024.0 : spec.dimension == 2 ? 2560.0 : 8192.0;
+  double stage_vectors = 0.0;
+  if (spec.time.integrator == "arkode") {
+    const ArkodeTableInfo* table = find_arkode_table(spec.time.table);
+    stage_vectors = (table ? table->stages : 13) + 4;  // the stages, y, the error and work vectors
+  }
+  const double state = 8.0 * (2 * spec.dimension + 2);  // x, u, V, E (or P) per particle
+  e.bytes = e.particles * (per_particle + stage_vectors * state);
+  e.limit = max_memory > 0 ? max_memory : available_memory();
+  return e;
+}
+
+void require_memory(const ProblemSpec& spec, double max_memory) {
+  const MemoryEstimate e = memory_estimate(spec, max_memory);
+  if (!(e.bytes <= e.limit))
+    throw ConfigError(fmt::format("{}: about {:.3g} particles would need about {:.3g} GiB, more than the {:.3g} GiB {} "
+                                  "(a larger particles.spacing, or --max-memory)",
+                                  spec.path, e.particles, e.bytes / 1073741824.0, e.limit / 1073741824.0,
+                                  max_memory > 0 ? "--max-memory allows" : "available on this machine"));
+}
+
+void validate_run(const ProblemSpec& spec, double max_memory) {
+  require_memory(spec, max_memory);
   set_up_or_bad_input(spec, [&] {
     switch (spec.dimension) {
       case 1: build_scene<1>(spec), make_reference<1>(spec, 0.0); return 0;

@@ -17,12 +17,26 @@ struct RunControls {
   double wall_seconds = 0.0;  // > 0: stop cleanly after this much wall time (lpm run --wall-time)
   bool overwrite = false;     // replace an earlier run's files in the directory (lpm run --overwrite)
   std::filesystem::path restart;  // continue from this checkpoint (lpm run --restart; app/Restart.hpp)
+  double max_memory = 0.0;        // bytes a run may need by memory_estimate (0: the available memory)
 };
+
+// What a problem will need, from its geometry, lattices and densities, before any particle is
+// built: the particle count (scene/Setup.hpp) and the bytes from measured peaks per particle
+// (docs/performance.md: up to 8 KiB in 3D, 2.5 KiB in 2D, 1 KiB in 1D, plus ARKODE's stage vectors).
+struct MemoryEstimate {
+  double particles = 0.0;
+  double bytes = 0.0;
+  double limit = 0.0;  // the bytes allowed (--max-memory, else the machine's available memory)
+};
+MemoryEstimate memory_estimate(const ProblemSpec& spec, double max_memory = 0.0);
+// Throws ConfigError (exit 2) when the estimate exceeds its limit, naming both.
+void require_memory(const ProblemSpec& spec, double max_memory = 0.0);
 int run_problem(const ProblemSpec& spec, const std::filesystem::path& output, const RunControls& controls = {});
 
 // The checks `run` makes before writing anything, beyond the problem file's own validation:
-// the initial states are valid and the requested reference exists. Throws ConfigError.
-void validate_run(const ProblemSpec& spec);
+// the estimated memory fits (require_memory), the initial states are valid and the requested
+// reference exists. Throws ConfigError.
+void validate_run(const ProblemSpec& spec, double max_memory = 0.0);
 
 // The native stepper's options as the problem file sets them.
 NativeOptions native_options(const ProblemSpec& spec);

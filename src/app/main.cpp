@@ -24,7 +24,7 @@
 
 namespace {
 
-void print_check(const lpm::ProblemSpec& spec) {
+void print_check(const lpm::ProblemSpec& spec, const lpm::MemoryEstimate& memory) {
   fmt::print("{}: valid ({}D, {} fluid object{})\n", spec.path, spec.dimension, spec.fluids.size(),
              spec.fluids.size() == 1 ? "" : "s");
   std::size_t w = 0;
@@ -34,6 +34,8 @@ void print_check(const lpm::ProblemSpec& spec) {
     fmt::print("  {:<{}}  # {}{}\n", kv, w, k.defaulted ? "(default) " : "", k.doc);
   }
   fmt::print("  output times: {}\n", fmt::join(spec.output.times, ", "));
+  fmt::print("  estimated: {:.0f} particles, {:.3g} MiB (limit {:.3g} MiB)\n", memory.particles,
+             memory.bytes / 1048576.0, memory.limit / 1048576.0);
 }
 
 void print_info() {
@@ -107,6 +109,13 @@ int main(int argc, char** argv) {
   auto* check = app.add_subcommand("check", "Parse and validate a problem file, print the resolved configuration");
   check->add_option("problem", problem, "Problem file (TOML)")->required();
   check->add_option("--set", overrides, "Override a key: section.key=value (repeatable)");
+  for (auto* command : {run, check})
+    command
+        ->add_option("--max-memory", controls.max_memory,
+                     "Refuse a problem whose estimated memory exceeds this many bytes (suffixes K, M, G, T: powers of "
+                     "1024; default: the machine's available memory)")
+        ->transform(CLI::AsSizeValue(false))
+        ->check(CLI::PositiveNumber);
 
   auto* reference = app.add_subcommand("reference", "Write a problem's exact or fine-grid reference solution as CSV");
   double ref_time = -1.0;
@@ -137,8 +146,8 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (app.got_subcommand("check")) {
-      lpm::validate_run(spec);
-      print_check(spec);
+      lpm::validate_run(spec, controls.max_memory);
+      print_check(spec, lpm::memory_estimate(spec, controls.max_memory));
       return 0;
     }
     lpm::install_stop_handlers();

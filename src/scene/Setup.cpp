@@ -7,6 +7,8 @@
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
+#include <type_traits>
+#include <variant>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -120,6 +122,73 @@ InitialState<D> initial_state(const InitialSpec& in, const Eos& eos, const Vec<D
   return st;
 }
 
+// The lattices of fluid object f: one, or for a Riemann problem with equal masses two (spacing h
+// left of the discontinuity, h (rho_L/rho_R)^(1/D) right of it), each with its shape and side.
+template <int D>
+struct LatticePart {
+  double spacing;
+  int side;  // -1: x_axis < position, +1: x_axis >= position, 0: all
+  Shape<D> shape;
+};
+
+template <int D>
+std::vector<LatticePart<D>> lattice_parts(const ProblemSpec& spec, const Box<D>& domain, std::size_t f) {
+  const FluidSpec& fs = spec.fluids[f];
+  const Shape<D> shape = make_shape<D>(fs.geometry);
+  const InitialSpec& in = fs.initial;
+  // Both lattices are centred in the shape's box, so the discontinuity falls on a cell face of
+  // both when it does for one (e.g. at the box centre).
+  std::vector<LatticePart<D>> parts{{fs.spacing, 0, shape}};
+  if (in.kind == "riemann" && in.equal_mass)
+    parts = {{fs.spacing, -1, shape}, {fs.spacing * std::pow(in.state.density / in.right.density, 1.0 / D), +1, shape}};
+  const bool axis_plane = in.kind == "riemann" && in.period == 0 && in.normal[in.axis] == 1.0;
+  for (LatticePart<D>& part : parts) {
+    // A box is split at the discontinuity and each side gets its own lattice, with its spacing
+    // rounded to a whole number of cells along the axis: the discontinuity is then a cell face
+    // of both (masses stay equal to within 1/(2n) for n cells). The conservative 1D form needs
+    // this: its particles move with their faces, so a misplaced first particle would offset
+    // the contact for all time (Lax: L1 of density stalled at 4e-4).
+    const auto* box = std::get_if<BoxShape<D>>(&shape);
+    if (box && part.side != 0 && axis_plane && in.position > box->lo[in.axis] && in.position < box->hi[in.axis]) {
+      BoxShape<D> clipped = *box;
+      (part.side < 0 ? clipped.hi : clipped.lo)[in.axis] = in.position;
+      const double L = clipped.hi[in.axis] - clipped.lo[in.axis];
+      part.spacing = L / std::max(1.0, std::round(L / part.spacing));
+      part.shape = clipped;
+    } else if (box && part.side != 0 && !axis_plane && domain.periodic[0]) {
+      // An oblique or periodic profile keeps each side's lattice whole: its spacing is rounded to
+      // a whole number of cells along x, so that it stays a lattice across the periodic seam.
+      const double L = box->hi[0] - box->lo[0];
+      part.spacing = L / std::max(1.0, std::round(L / part.spacing));
+    }
+  }
+  return parts;
+}
+
+// The volume of a shape within the box (exact for a box; balls and shells whole, unions summed:
+// an upper bound where they overlap or leave the box).
+template <int D>
+double shape_volume(const Shape<D>& shape, const Box<D>& domain) {
+  auto ball = [](double r) { return D == 1 ? 2 * r : D == 2 ? std::numbers::pi * r * r : 4.0 / 3.0 * std::numbers::pi * r * r * r; };
+  auto primitive = [&](const auto& s) -> double {
+    using S = std::decay_t<decltype(s)>;
+    if constexpr (std::is_same_v<S, BoxShape<D>>) {
+      double v = 1.0;
+      for (int k = 0; k < D; ++k) v *= std::max(0.0, std::min(s.hi[k], domain.hi[k]) - std::max(s.lo[k], domain.lo[k]));
+      return v;
+    } else if constexpr (std::is_same_v<S, Ball<D>>) {
+      return ball(s.radius);
+    } else if constexpr (std::is_same_v<S, Shell<D>>) {
+      return ball(s.r_outer) - ball(s.r_inner);
+    } else {
+      double v = 0.0;
+      for (const auto& part : s.parts) v += std::visit([&](const auto& q) { return shape_volume<D>(Shape<D>(q), domain); }, part);
+      return v;
+    }
+  };
+  return std::visit(primitive, shape);
+}
+
 template <int D>
 Scene<D> build_scene(const ProblemSpec& spec) {
   Scene<D> scene;
@@ -143,42 +212,11 @@ Scene<D> build_scene(const ProblemSpec& spec) {
   for (std::size_t f = 0; f < spec.fluids.size(); ++f) {
     const FluidSpec& fs = spec.fluids[f];
     const LatticeKind lattice = lattice_kind_from_name(fs.lattice).value();
-    const Shape<D> shape = make_shape<D>(fs.geometry);
     const InitialSpec& in = fs.initial;
     const Eos& eos = fs.eos;
     scene.materials.push_back(eos);
-    // A Riemann problem with equal masses is two lattices: spacing h left of the discontinuity,
-    // h (rho_L/rho_R)^(1/D) right of it. Both are centred in the shape's box, so the
-    // discontinuity falls on a cell face of both when it does for one (e.g. at the box centre).
-    struct Part {
-      double spacing;
-      int side;  // -1: x_axis < position, +1: x_axis >= position, 0: all
-    };
-    std::vector<Part> parts{{fs.spacing, 0}};
-    if (in.kind == "riemann" && in.equal_mass)
-      parts = {{fs.spacing, -1}, {fs.spacing * std::pow(in.state.density / in.right.density, 1.0 / D), +1}};
-    const bool axis_plane = in.kind == "riemann" && in.period == 0 && in.normal[in.axis] == 1.0;
-    for (Part part : parts) {
-      // A box is split at the discontinuity and each side gets its own lattice, with its spacing
-      // rounded to a whole number of cells along the axis: the discontinuity is then a cell face
-      // of both (masses stay equal to within 1/(2n) for n cells). The conservative 1D form needs
-      // this: its particles move with their faces, so a misplaced first particle would offset
-      // the contact for all time (Lax: L1 of density stalled at 4e-4).
-      Shape<D> part_shape = shape;
-      const auto* box = std::get_if<BoxShape<D>>(&shape);
-      if (box && part.side != 0 && axis_plane && in.position > box->lo[in.axis] && in.position < box->hi[in.axis]) {
-        BoxShape<D> clipped = *box;
-        (part.side < 0 ? clipped.hi : clipped.lo)[in.axis] = in.position;
-        const double L = clipped.hi[in.axis] - clipped.lo[in.axis];
-        part.spacing = L / std::max(1.0, std::round(L / part.spacing));
-        part_shape = clipped;
-      } else if (box && part.side != 0 && !axis_plane && scene.box.periodic[0]) {
-        // An oblique or periodic profile keeps each side's lattice whole: its spacing is rounded to
-        // a whole number of cells along x, so that it stays a lattice across the periodic seam.
-        const double L = box->hi[0] - box->lo[0];
-        part.spacing = L / std::max(1.0, std::round(L / part.spacing));
-      }
-      auto points = lattice_points<D>(lattice, part.spacing, part_shape);
+    for (const LatticePart<D>& part : lattice_parts<D>(spec, scene.box, f)) {
+      auto points = lattice_points<D>(lattice, part.spacing, part.shape);
       if (part.side != 0) {
         std::erase_if(points, [&](const Vec<D>& x) { return riemann_right_side<D>(in, x) != (part.side > 0); });
       }
@@ -230,10 +268,27 @@ Scene<D> build_scene(const ProblemSpec& spec) {
   return scene;
 }
 
+template <int D>
+double estimated_particles(const ProblemSpec& spec) {
+  Box<D> domain;
+  domain.lo = to_vec<D>(spec.lo);
+  domain.hi = to_vec<D>(spec.hi);
+  for (int k = 0; k < D; ++k) domain.periodic[k] = spec.boundary[k][0] == BoundaryKind::Periodic;
+  double n = 0.0;
+  for (std::size_t f = 0; f < spec.fluids.size(); ++f) {
+    const LatticeKind lattice = lattice_kind_from_name(spec.fluids[f].lattice).value();
+    for (const LatticePart<D>& part : lattice_parts<D>(spec, domain, f))
+      if (part.spacing > 0 && std::isfinite(part.spacing))  // else build_scene says what is wrong
+        n += shape_volume<D>(part.shape, domain) / cell_volume(lattice, part.spacing);
+  }
+  return n;
+}
+
 #define LPM_INSTANTIATE(D)                                                                   \
   template Shape<D> make_shape<D>(const ShapeSpec&);                                         \
   template InitialState<D> initial_state<D>(const InitialSpec&, const Eos&, const Vec<D>&); \
-  template Scene<D> build_scene<D>(const ProblemSpec&);
+  template Scene<D> build_scene<D>(const ProblemSpec&);                                       \
+  template double estimated_particles<D>(const ProblemSpec&);
 LPM_INSTANTIATE(1)
 LPM_INSTANTIATE(2)
 LPM_INSTANTIATE(3)

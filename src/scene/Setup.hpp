@@ -40,4 +40,10 @@ InitialState<D> initial_state(const InitialSpec& in, const Eos& eos, const Vec<D
 template <int D>
 Scene<D> build_scene(const ProblemSpec& spec);
 
+// The particle count build_scene will give, from the geometry, lattices and densities alone
+// (shape volumes over the lattices' cell volumes; an upper bound for overlapping unions, balls
+// leaving the domain and both sides of a non-box Riemann problem), without building anything.
+template <int D>
+double estimated_particles(const ProblemSpec& spec);
+
 }  // namespace lpm

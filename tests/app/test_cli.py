@@ -131,7 +131,7 @@ with tempfile.TemporaryDirectory() as tmp:
                          (["fluid.0.initial.left.velocity=1e300"], "cannot be set up"),
                          (['problem.name="../escape"'], "not a plain name"),
                          (["time.cfl=0.5\ntime.end_time=3"], "must be one line"),
-                         (["particles.spacing=1e-300"], "more than 1e9 particle spacings"),
+                         (["particles.spacing=1e-300"], "particles would need about"),
                          (["particles.spacing=2"], "is not below the domain's size"),
                          (["domain.lo=[-1e308]"], "more than 1e9 particle spacings"),
                          (["fluid.0.geometry.lo=[2.0]", "fluid.0.geometry.hi=[3.0]"], "reaches outside the domain")]:
@@ -141,9 +141,12 @@ with tempfile.TemporaryDirectory() as tmp:
         bad_out = os.path.join(tmp, "bad_run")
         r = run("run", sod, "--output", bad_out, *args)
         check(r.returncode == 2 and not os.path.exists(bad_out), f"run {sets}: exit 2, nothing written")
-    # 6.4e12 lattice candidates (sod_3d at spacing 1e-5): refused before any is generated, on any machine.
+    # 3.6e12 particles (sod_3d at spacing 1e-5): refused by the estimate before any is generated, on any
+    # machine; with --max-memory beyond that, by the lattice's own bound on its candidates.
     r = run("check", os.path.join(root, "problems", "sod_3d.toml"), "--set", "particles.spacing=1e-5")
-    check(r.returncode == 2 and "raise particles.spacing" in r.stderr, f"a lattice beyond memory is refused ({r.stderr})")
+    check(r.returncode == 2 and "particles would need about" in r.stderr, f"a lattice beyond memory is refused ({r.stderr})")
+    r = run("check", os.path.join(root, "problems", "sod_3d.toml"), "--set", "particles.spacing=1e-5", "--max-memory", "1000000T")
+    check(r.returncode == 2 and "raise particles.spacing" in r.stderr, f"a lattice beyond its bound is refused ({r.stderr})")
     fifo = os.path.join(tmp, "problem.fifo")
     os.mkfifo(fifo)
     r = subprocess.run([lpm, "check", fifo], capture_output=True, text=True, timeout=20)
@@ -243,6 +246,20 @@ with tempfile.TemporaryDirectory() as tmp:
     if os.path.exists(os.path.join(d, "last_good.h5")):
         with h5py.File(os.path.join(d, "last_good.h5")) as f:
             check(float(f.attrs["time"]) == 0.0 and int(f.attrs["step"]) == 0, "last_good.h5 at step 0 holds t = 0")
+
+    # Memory: the estimate comes before any particle is built. 2.9e7 particles in 3D are refused at
+    # once (building them took gigabytes before bad_alloc), and so is any run above --max-memory.
+    t0 = time.time()
+    r = run("check", os.path.join(root, "problems", "sod_3d.toml"), "--set", "particles.spacing=0.0005",
+            "--max-memory", "4G")
+    check(r.returncode == 2 and "particles would need about" in r.stderr and time.time() - t0 < 5,
+          f"check refuses a problem beyond --max-memory at once ({r.returncode}: {r.stderr[-300:]})")
+    d = os.path.join(tmp, "memory")
+    r = run("run", os.path.join(root, "problems", "sod_2d.toml"), "--output", d, "--max-memory", "1M")
+    check(r.returncode == 2 and "--max-memory allows" in r.stderr and not os.path.exists(d),
+          f"run refuses a problem beyond --max-memory before writing anything ({r.returncode}: {r.stderr[-300:]})")
+    r = run("check", os.path.join(root, "problems", "sod_2d.toml"))
+    check(r.returncode == 0 and "estimated: 4000 particles" in r.stdout, f"check prints the estimate ({r.stdout[-200:]})")
 
     # Every problem shipped validates.
     for f in sorted(os.listdir(os.path.join(root, "problems"))):
