@@ -209,6 +209,18 @@ Scene<D> build_scene(const ProblemSpec& spec) {
     if (!((scene.box.hi[k] - scene.box.lo[k]) / spec.particles.spacing <= 1e9))
       throw ConfigError(fmt::format("{}: domain: {} long along axis {}, more than 1e9 particle spacings", spec.path,
                                     scene.box.hi[k] - scene.box.lo[k], k));
+  // Every fluid object lies in the domain, within half a spacing of its sides (a lattice row may
+  // sit on a wall), periodic ones too: checked on its bounding box before any point is generated
+  // (a box 1000 times the domain built 4.5e7 points before the per-particle check refused it).
+  for (std::size_t f = 0; f < spec.fluids.size(); ++f) {
+    const Box<D> bb = bounding_box(make_shape<D>(spec.fluids[f].geometry));
+    const double slack = 0.5 * spec.particles.spacing;
+    for (int k = 0; k < D; ++k)
+      if (!(bb.lo[k] >= scene.box.lo[k] - slack && bb.hi[k] <= scene.box.hi[k] + slack))
+        throw ConfigError(fmt::format("{}: fluid.{}.geometry: reaches outside the domain (it spans [{}, {}] along axis {}, "
+                                      "the domain [{}, {}])",
+                                      spec.path, f, bb.lo[k], bb.hi[k], k, scene.box.lo[k], scene.box.hi[k]));
+  }
   for (std::size_t f = 0; f < spec.fluids.size(); ++f) {
     const FluidSpec& fs = spec.fluids[f];
     const LatticeKind lattice = lattice_kind_from_name(fs.lattice).value();

@@ -24,3 +24,8 @@ set_tests_properties(lpm_restart PROPERTIES LABELS fast)
 add_test(NAME lpm_disk_full COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_disk_full.py $<TARGET_FILE:lpm>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(lpm_disk_full PROPERTIES LABELS fast SKIP_RETURN_CODE 77)
+# 2,500 seeded mutations of the shipped problem files through `lpm check`: every one exit 0 or 2
+# (naming the file) within 10 s.
+add_test(NAME lpm_mutations COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_mutations.py $<TARGET_FILE:lpm>
+         ${PROJECT_SOURCE_DIR} 2500 1)
+set_tests_properties(lpm_mutations PROPERTIES LABELS fast)

@@ -221,6 +221,15 @@ std::size_t physical_memory() {
 
 }  // namespace
 
+// HDF5's image starts at the superblock, after the user block it reserved: the block goes before it.
+std::vector<char> seal_checkpoint(std::span<const char> hdf5_image) {
+  std::vector<char> bytes(kUserBlock, '\0');
+  bytes.insert(bytes.end(), hdf5_image.begin(), hdf5_image.end());
+  const std::string header = header_text(bytes.size(), crc_of({bytes.data() + kUserBlock, bytes.size() - kUserBlock}));
+  std::memcpy(bytes.data(), header.data(), header.size());
+  return bytes;
+}
+
 template <int D>
 void write_checkpoint(const fs::path& file, const Particles<D>& particles, const CheckpointState& state,
                       const RunMetadata& metadata) {
@@ -251,11 +260,7 @@ void write_checkpoint(const fs::path& file, const Particles<D>& particles, const
   require_parent_directory(file);
   SnapshotImage image = snapshot_image<D>(file, particles, {}, state.time, state.step, static_cast<int>(state.snapshots.size()), metadata, kStateFields,
                                           {}, &a, kUserBlock);
-  // HDF5's image starts at the superblock, after the user block it reserved: the block goes before it.
-  std::vector<char> bytes(kUserBlock, '\0');
-  bytes.insert(bytes.end(), image.bytes.begin(), image.bytes.end());
-  const std::string header = header_text(bytes.size(), crc_of({bytes.data() + kUserBlock, bytes.size() - kUserBlock}));
-  std::memcpy(bytes.data(), header.data(), header.size());
+  const std::vector<char> bytes = seal_checkpoint(image.bytes);
   write_file_atomically(file, {bytes.data(), bytes.size()});
 }
 

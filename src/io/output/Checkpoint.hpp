@@ -67,6 +67,10 @@ void write_checkpoint(const std::filesystem::path& file, const Particles<D>& par
 template <int D>
 Checkpoint<D> parse_checkpoint(const std::string& name, std::span<const char> bytes);
 
+// The checkpoint file of an HDF5 image written with a 512-byte user block: the header (magic,
+// size, CRC-32 of the image) followed by the image (for write_checkpoint and the fuzz target).
+std::vector<char> seal_checkpoint(std::span<const char> hdf5_image);
+
 // Reads `file` (a regular file no larger than the machine's physical memory) and parses it.
 template <int D>
 Checkpoint<D> read_checkpoint(const std::filesystem::path& file);
