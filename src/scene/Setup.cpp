@@ -200,9 +200,10 @@ Scene<D> build_scene(const ProblemSpec& spec) {
   }
   scene.spacing = spec.particles.spacing;
   for (int k = 0; k < D; ++k)
-    if (!(spec.particles.spacing < scene.box.hi[k] - scene.box.lo[k]))
-      throw ConfigError(fmt::format("{}: particles.spacing: {} is not below the domain's size {} along axis {}", spec.path,
-                                    spec.particles.spacing, scene.box.hi[k] - scene.box.lo[k], k));
+    if (!(2 * spec.particles.spacing <= scene.box.hi[k] - scene.box.lo[k]))
+      throw ConfigError(fmt::format("{}: particles.spacing: {} leaves fewer than two particles along axis {} of the "
+                                    "domain (size {})",
+                                    spec.path, spec.particles.spacing, k, scene.box.hi[k] - scene.box.lo[k]));
   // Positions, wraps and the reference grid are taken relative to the domain: a domain of more
   // than 1e9 spacings (an edge at -1e308) leaves them no precision (the pulse's step collapsed).
   for (int k = 0; k < D; ++k)

@@ -132,7 +132,8 @@ with tempfile.TemporaryDirectory() as tmp:
                          (['problem.name="../escape"'], "not a plain name"),
                          (["time.cfl=0.5\ntime.end_time=3"], "must be one line"),
                          (["particles.spacing=1e-300"], "particles would need about"),
-                         (["particles.spacing=2"], "is not below the domain's size"),
+                         (["particles.spacing=2"], "fewer than two particles along axis"),
+                         (["particles.spacing=0.6"], "fewer than two particles along axis"),
                          (["domain.lo=[-1e308]"], "more than 1e9 particle spacings"),
                          (["fluid.0.geometry.lo=[2.0]", "fluid.0.geometry.hi=[3.0]"], "reaches outside the domain")]:
         args = [a for s_ in sets for a in ("--set", s_)]
