@@ -4,7 +4,7 @@
 every result must be exit 0 (valid) or 2 (bad input, with a message naming the problem file),
 within 10 s, never another exit code, a signal or silence. Prints the outcome counts by kind.
 
-    test_mutations.py LPM ROOT [COUNT] [SEED]      (defaults 2500, 1)
+    test_mutations.py LPM ROOT [COUNT] [SEED]      (defaults 2500, 1; $LPM_MUTATIONS overrides COUNT)
 """
 import collections
 import concurrent.futures
@@ -16,7 +16,8 @@ import sys
 import tempfile
 
 lpm, root = sys.argv[1], sys.argv[2]
-count = int(sys.argv[3]) if len(sys.argv) > 3 else 2500
+# LPM_MUTATIONS overrides the count (scripts/sanitize.sh: each check under ASan starts 20x slower).
+count = int(os.environ.get("LPM_MUTATIONS", sys.argv[3] if len(sys.argv) > 3 else 2500))
 seed = int(sys.argv[4]) if len(sys.argv) > 4 else 1
 rng = random.Random(seed)
 problems = sorted(os.path.join(root, "problems", f) for f in os.listdir(os.path.join(root, "problems"))

@@ -83,7 +83,7 @@ with tempfile.TemporaryDirectory() as tmp:
         ("disk_2d_surface", "liquid_disk_2d.toml", ["particles.spacing=0.05", "time.end_time=0.004"], None, True),
         ("disk_2d_particle", "liquid_disk_2d.toml",
          ["particles.spacing=0.05", "time.end_time=0.004", "scheme.form=particle"], None, True),
-        ("sod_3d_pairs", "sod_3d.toml", ["particles.spacing=0.05", "time.end_time=0.1", "output.times=[0.05, 0.1]"], 3, True),
+        ("sod_3d_pairs", "sod_3d.toml", ["particles.spacing=0.04", "time.end_time=0.1", "output.times=[0.05, 0.1]"], 3, True),
         ("sod_2d_pairs_arkode", "sod_2d.toml", ["particles.spacing=0.02", "time.integrator=arkode"], None, True),
         ("sound_2d_particle_arkode", "sound_wave_2d.toml",
          ["particles.spacing=0.05", "time.end_time=0.1", "output.times=[0.05, 0.1]", "time.integrator=arkode"], None, True),
