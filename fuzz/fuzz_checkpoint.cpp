@@ -1,7 +1,12 @@
-// libFuzzer target: the checkpoint reader (io/output/Checkpoint.hpp) on arbitrary bytes, in two
-// ways: the input as a whole file (header, size and CRC-32 checks first), and the input sealed
-// with a valid header (seal_checkpoint), which hands it to HDF5 and our own checks of what HDF5
-// reads. Either must end in a checkpoint or std::runtime_error; anything else is a bug.
+// libFuzzer target: the checkpoint reader (io/output/Checkpoint.hpp) on arbitrary bytes.
+//   fuzz_checkpoint:       the input as a whole file, as `lpm run --restart` reads one: header,
+//                          size and CRC-32 checked before HDF5 sees a byte. Must end in a
+//                          checkpoint or std::runtime_error; anything else is a bug (CTest).
+//   fuzz_checkpoint_hdf5:  the input sealed with a valid header (seal_checkpoint), so HDF5 parses
+//                          it: a probe of HDF5 itself, which a damaged file cannot reach through
+//                          the checksum (scripts/fuzz.sh --hdf5; its findings are in
+//                          docs/reliability.md, not a test: HDF5 1.10.8 crashes and hangs on such
+//                          files and is not ours to fix).
 // Built by scripts/fuzz.sh.
 #include <cstddef>
 #include <cstdint>
@@ -31,10 +36,15 @@ void parse(std::span<const char> bytes) {
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::span<const char> raw(reinterpret_cast<const char*>(data), size);
-  parse<2>(raw);
+#ifdef LPM_FUZZ_SEALED
   const std::vector<char> sealed = lpm::seal_checkpoint(raw.size() > 512 ? raw.subspan(512) : raw);
   parse<1>(sealed);
   parse<2>(sealed);
   parse<3>(sealed);
+#else
+  parse<1>(raw);
+  parse<2>(raw);
+  parse<3>(raw);
+#endif
   return 0;
 }

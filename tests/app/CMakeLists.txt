@@ -33,3 +33,6 @@ set_tests_properties(lpm_mutations PROPERTIES LABELS fast)
 # (fuzz/corpus; clang builds them in its own directory): no crash, hang or sanitizer report.
 add_test(NAME fuzz_readers COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 60 ${CMAKE_BINARY_DIR}/fuzz-build)
 set_tests_properties(fuzz_readers PROPERTIES LABELS "fuzz;slow" SKIP_RETURN_CODE 77 TIMEOUT 3600)
+# The fast suite under ASan + UBSan in its own build (scripts/sanitize.sh; .ci/run runs it too).
+add_test(NAME sanitized_fast_suite COMMAND ${PROJECT_SOURCE_DIR}/scripts/sanitize.sh ${CMAKE_BINARY_DIR}/sanitize-build)
+set_tests_properties(sanitized_fast_suite PROPERTIES LABELS "sanitize;slow" TIMEOUT 5400)

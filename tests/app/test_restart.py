@@ -6,6 +6,7 @@ adaptive ARKODE within its tolerance. Refusals: another problem, a damaged, trun
 file, another directory."""
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -112,8 +113,13 @@ with tempfile.TemporaryDirectory() as tmp:
             continue
         with h5py.File(ckpt) as f:
             check(int(f["checkpoint"].attrs["step"]) == stop_at, f"{name}: the checkpoint is at step {stop_at}")
+        # A snapshot the stopped run might have written after its checkpoint (here a stand-in)
+        # belongs to the part a restart redoes: removed.
+        stale = os.path.join(parts, "snapshot_00099.h5")
+        shutil.copy(os.path.join(parts, "snapshot_00000.h5"), stale)
         r = run("run", problem(file), *args, "--restart", ckpt)
         check(r.returncode == 0, f"{name}: the restart exits 0 ({r.stderr[-300:]})")
+        check(not os.path.exists(stale), f"{name}: the restart removed a snapshot later than its checkpoint")
         diff = largest_difference(whole, parts)
         sw, sp = (json.load(open(os.path.join(d, "summary.json"))) for d in (whole, parts))
         print(f"{name}: restart at step {stop_at}: largest relative difference {diff}, steps {sw['steps']} / {sp['steps']}")
@@ -156,6 +162,13 @@ with tempfile.TemporaryDirectory() as tmp:
     s = json.load(open(os.path.join(d, "summary.json")))
     check(r.returncode == 0 and s["final_time"] == 0.2 and snapshots(d) == snapshots(os.path.join(tmp, "sod_1d_flux_whole")),
           f"a finished run extended by --restart with a later time.end_time ({r.returncode}: {r.stderr[-200:]})")
+
+    d = os.path.join(tmp, "seconds")
+    r = run("run", problem("sod_1d.toml"), "--output", d, "--set", "particles.spacing=0.005",
+            "--set", "output.checkpoint_seconds=1e-6")
+    s = json.load(open(os.path.join(d, "summary.json")))
+    check(r.returncode == 0 and s["checkpoint"]["written"] >= s["steps"] // 2,
+          f"output.checkpoint_seconds writes a checkpoint whenever that much wall time passed ({s.get('checkpoint')})")
 
     # Refusals: exit 2, the checkpoint's directory untouched.
     ckpt = os.path.join(tmp, "sod_2d_pairs_parts", "checkpoint.h5")

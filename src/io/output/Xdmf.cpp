@@ -73,7 +73,9 @@ std::string xdmf_document(const std::vector<SnapshotRecord>& records) {
 XdmfSeries::XdmfSeries(std::filesystem::path directory) : directory_(std::move(directory)) {}
 
 XdmfSeries::XdmfSeries(std::filesystem::path directory, std::vector<SnapshotRecord> earlier)
-    : directory_(std::move(directory)), records_(std::move(earlier)) {}
+    : directory_(std::move(directory)), records_(std::move(earlier)) {
+  if (!records_.empty()) write_file_atomically(path(), xdmf_document(records_));
+}
 
 void XdmfSeries::add(SnapshotRecord record) {
   // The record stays even if the write fails: its snapshot exists, and the next add()

@@ -19,7 +19,8 @@ class XdmfSeries {
  public:
   // Describes snapshots written into `directory`; writes nothing until the first add().
   explicit XdmfSeries(std::filesystem::path directory);
-  // Continues a series whose first snapshots are `earlier` (a restart); writes nothing until add().
+  // Continues a series whose first snapshots are `earlier` (a restart), rewriting the index with
+  // them alone (the run it continues may have listed later snapshots, which a restart removes).
   XdmfSeries(std::filesystem::path directory, std::vector<SnapshotRecord> earlier);
 
   // Appends a snapshot and rewrites snapshots.xmf atomically.
