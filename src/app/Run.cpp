@@ -9,7 +9,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <iterator>
 #include <limits>
 #include <optional>
 
@@ -295,6 +294,37 @@ std::string bad_particle_message(const Particles<D>& p, std::size_t i, long step
                      particle_state(i, p.id[i], p.P[i], p.V[i], p.u[i].norm(), {p.x[i].data(), D}));
 }
 
+// A CSV file written row by row, each row flushed (a killed run leaves whole rows). A restarted
+// run (resumed_at > 0) keeps the rows before its time and appends; otherwise the file is new.
+class CsvRows {
+ public:
+  CsvRows() = default;
+  CsvRows(const std::filesystem::path& file, const char* header, double resumed_at) {
+    if (resumed_at > 0) keep_rows_before(file, resumed_at);
+    file_ = std::fopen(file.c_str(), resumed_at > 0 && std::filesystem::exists(file) ? "a" : "w");
+    if (!file_) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
+    if (std::ftell(file_) == 0) std::fprintf(file_, "%s\n", header);
+  }
+  ~CsvRows() {
+    if (file_) std::fclose(file_);
+  }
+  CsvRows(const CsvRows&) = delete;
+  CsvRows& operator=(const CsvRows&) = delete;
+  CsvRows& operator=(CsvRows&& other) noexcept {
+    std::swap(file_, other.file_);
+    return *this;
+  }
+  bool open() const { return file_ != nullptr; }
+  void row(const std::string& text) {
+    std::fputs(text.c_str(), file_);
+    std::fputc('\n', file_);
+    std::fflush(file_);
+  }
+
+ private:
+  std::FILE* file_ = nullptr;
+};
+
 // DIR/surface.csv for problems with a free surface: per recorded step the distance of the surface
 // particles (those the boundary images found at the free surface) from the centre.
 template <int D>
@@ -319,35 +349,25 @@ class SurfaceSeries {
       center_ /= mass;
     }
     for (int k = 0; k < D; ++k) start.surface_center[k] = center_[k];
-    const std::filesystem::path file = dir / "surface.csv";
-    if (resumed) keep_rows_before(file, start.time);
-    file_ = std::fopen(file.c_str(), resumed && std::filesystem::exists(file) ? "a" : "w");
-    if (!file_) throw std::runtime_error(fmt::format("cannot write {}", file.string()));
-    if (std::ftell(file_) == 0) std::fprintf(file_, "t,mean_radius,min_radius,max_radius,particles\n");
+    rows_ = CsvRows(dir / "surface.csv", "t,mean_radius,min_radius,max_radius,particles", resumed ? start.time : 0.0);
   }
-  ~SurfaceSeries() {
-    if (file_) std::fclose(file_);
-  }
-  SurfaceSeries(const SurfaceSeries&) = delete;
-  SurfaceSeries& operator=(const SurfaceSeries&) = delete;
 
-  bool active() const { return file_ != nullptr; }
-  bool due(long step) const { return file_ && step % every_ == 0; }
+  bool active() const { return rows_.open(); }
+  bool due(long step) const { return rows_.open() && step % every_ == 0; }
   void record(double t, const Particles<D>& p, const std::vector<Index>& surface) {
-    if (!file_ || surface.empty()) return;
+    if (!rows_.open() || surface.empty()) return;
     double sum = 0.0, lo = std::numeric_limits<double>::infinity(), hi = 0.0;
     for (Index i : surface) {
       const double r = (p.x[i] - center_).norm();
       sum += r, lo = std::min(lo, r), hi = std::max(hi, r);
     }
-    std::fprintf(file_, "%.17g,%.17g,%.17g,%.17g,%zu\n", t, sum / double(surface.size()), lo, hi, surface.size());
-    std::fflush(file_);  // a killed run leaves whole rows
+    rows_.row(fmt::format("{:.17g},{:.17g},{:.17g},{:.17g},{}", t, sum / double(surface.size()), lo, hi, surface.size()));
   }
 
  private:
   long every_;
   Vec<D> center_ = Vec<D>::Zero();
-  std::FILE* file_ = nullptr;
+  CsvRows rows_;
 };
 
 // The first output time after t (a restart at an output time has written that one).
@@ -589,8 +609,15 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     pending = false;
   };
   const ArkodeIntegrator* running = nullptr;
-  if (schedule.enabled())
-    sys.accepted_step = [&](long steps, double t, double dt, std::span<const double> state) {
+  // DIR/dt_history.csv, a row per accepted step as it is taken (a restart keeps the earlier rows).
+  CsvRows history(out.dir() / "dt_history.csv", "t,dt,failed_attempts,stability_limited",
+                  start.step > 0 ? start.time : 0.0);
+  sys.accepted_step = [&](long steps, double t, double dt, std::span<const double> state) {
+      if (!running->stats().history.empty()) {
+        const DtRecord& h = running->stats().history.back();
+        history.row(fmt::format("{:.17g},{:.17g},{},{}", h.t, h.dt, h.failed_attempts, h.stability_limited ? 1 : 0));
+      }
+      if (!schedule.enabled()) return;
       pending = pending || schedule.due(start.step + steps);
       if (!pending || t >= t_target) return;
       saved = p;
@@ -680,17 +707,6 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   a["neighbor_rebuilds_in_rhs"] = mc.rebuilds_in_rhs;
   a["neighbor_lists_reused"] = mc.lists_reused;
   tot.extra["arkode"] = a;
-  // A restart continues the history written before its checkpoint.
-  const std::filesystem::path history_file = out.dir() / "dt_history.csv";
-  std::string history = "t,dt,failed_attempts,stability_limited\n";
-  if (start.step > 0 && std::filesystem::exists(history_file)) {
-    keep_rows_before(history_file, start.time);
-    std::ifstream in(history_file);
-    history.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
-  }
-  for (const DtRecord& h : st.history)
-    history += fmt::format("{:.17g},{:.17g},{},{}\n", h.t, h.dt, h.failed_attempts, h.stability_limited ? 1 : 0);
-  write_file_atomically(history_file, history);
   return tot;
 }
 

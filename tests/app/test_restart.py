@@ -10,6 +10,7 @@ import shutil
 import subprocess
 import sys
 import tempfile
+import time
 
 import h5py
 import numpy as np
@@ -150,6 +151,18 @@ with tempfile.TemporaryDirectory() as tmp:
     r = run("run", problem("sod_2d.toml"), *sets, "--restart", os.path.join(d, "checkpoint.h5"))
     check(r.returncode == 0 and largest_difference(whole, d, b_may_have_more=True) == 0.0,
           f"the restart of a stopped run ends as the uninterrupted run ({r.returncode}: {r.stderr[-300:]})")
+
+    # SIGKILL: nothing can run, but every CSV row written so far is whole (flushed row by row).
+    d = os.path.join(tmp, "killed")
+    proc = subprocess.Popen([lpm, "run", problem("sod_2d.toml"), "--output", d, "--set", "particles.spacing=0.0075",
+                             "--set", "time.integrator=arkode"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            env=one_thread)
+    time.sleep(1.5)
+    proc.kill()
+    proc.wait()
+    rows = open(os.path.join(d, "dt_history.csv")).read().split("\n") if os.path.exists(os.path.join(d, "dt_history.csv")) else []
+    check(len(rows) > 2 and rows[-1] == "" and all(len(r.split(",")) == 4 for r in rows[:-1]),
+          f"a killed ARKODE run leaves dt_history.csv with whole rows ({len(rows)} lines)")
 
     # Checkpoints on a schedule, and a finished run extended to a later time.
     d = os.path.join(tmp, "every")
