@@ -940,6 +940,7 @@ FormOptions form_options(const ProblemSpec& spec) {
   o.shear_dissipation = spec.scheme.shear_dissipation;
   o.neighbor_skin = spec.scheme.neighbor_skin;
   o.surface_closure = spec.scheme.surface_closure;
+  o.pair_cfl_spacing = spec.time.pair_cfl == "spacing";
   o.positivity_cfl = spec.time.cfl;
   return o;
 }
@@ -952,6 +953,7 @@ NativeOptions native_options(const ProblemSpec& spec) {
   opt.shear_dissipation = spec.scheme.shear_dissipation;
   opt.neighbor_skin = spec.scheme.neighbor_skin;
   opt.surface_closure = spec.scheme.surface_closure;
+  opt.pair_cfl = spec.time.pair_cfl == "spacing" ? PairCfl::Spacing : PairCfl::Distance;
   opt.volume = opt.kernel_volumes ? VolumeUpdate::Mass : volume_update_from_name(spec.scheme.volume_update);
   opt.conservative = spec.scheme.form == "conservative";
   opt.search = search_method_from_name(spec.scheme.neighbor_search);

@@ -61,6 +61,7 @@ std::unique_ptr<Form<D>> make_form(const FormOptions& o, const Box<D>& box, cons
       p.shear_dissipation = o.shear_dissipation;
       p.neighbor_skin = o.neighbor_skin;
       p.surface_closure = o.surface_closure;
+      p.cfl_length = o.pair_cfl_spacing ? PairCfl::Spacing : PairCfl::Distance;
       return std::make_unique<PairwiseForm<D>>(box, boundary, std::move(materials), initial, p, o.positivity_cfl);
     }
   }

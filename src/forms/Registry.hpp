@@ -38,6 +38,7 @@ struct FormOptions {
   double shear_dissipation = 0.0;  // 2D/3D conservative form (scheme/PairwiseFlux.hpp)
   double neighbor_skin = 0.0;      // 2D/3D conservative form: skin of the reused candidate lists (PairSearch)
   bool surface_closure = false;    // 2D/3D conservative form: close the faces inside free surfaces (PairwiseOptions)
+  bool pair_cfl_spacing = false;   // 2D/3D conservative form: PairCfl::Spacing (scheme/PairwiseFlux.hpp)
   // Conservative forms, orders 2 and 3: the CFL number of the positivity fallback (the run's
   // time.cfl): faces of a particle whose forward-Euler state over the CFL bound would be invalid
   // are reconstructed at first order (forms/pairwise/PairwiseForm.hpp). 0: no fallback.

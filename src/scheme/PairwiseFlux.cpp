@@ -756,12 +756,17 @@ void pairwise_kernel_sums(const Box<D>& box, double support, const BoundaryImage
 template <int D>
 double pairwise_stable_dt(const Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
                           const BoundaryImages<D>& mirrors, std::span<const Vec<D>> sources,
-                          const NeighborList& candidates, std::span<const double> h, bool kernel_volumes, double cfl) {
+                          const NeighborList& candidates, std::span<const double> h, bool kernel_volumes,
+                          PairCfl length, double cfl) {
   // Per pair of neighbours: their distance over the larger sound speed plus their closing
   // speed. The global l_min / max(c, |u|) pairs the smallest gap (Sedov's compressed shell)
   // with the largest sound speed (its hot, rarefied centre) and was 50 times smaller.
   // The lists of find_pairs are symmetric among particles and a pair's bound is the same bits
   // from either side, so each pair of particles is taken once, from its lower particle.
+  // PairCfl::Spacing: at a contact between lattices of different spacings (Sod's equal-mass
+  // sides) pairs come closer than either particle's spacing, 0.28 h at Sod 2D's, and |d_ij| then
+  // sets a step 3.5 times shorter than the cells' own sizes need; the mean spacing takes its
+  // place, and the pair's own closing, |d_ij| / closing speed, keeps the particles from crossing.
   const std::size_t n = p.size();
   const std::int64_t count = static_cast<std::int64_t>(n);
   std::vector<double> sound(n);
@@ -779,8 +784,10 @@ double pairwise_stable_dt(const Particles<D>& p, const std::vector<Eos>& materia
       const double r = d.norm();
       const double closing = std::max(0.0, -(velocity(j) - p.u[i]).dot(d) / r);
       const std::size_t sj = j < static_cast<Index>(n) ? static_cast<std::size_t>(j) : mirrors.source[j - n];
-      const double gap = kernel_volumes ? std::max(r, 0.5 * (h[i] + h[sj])) : r;
+      const bool spacing = length == PairCfl::Spacing;
+      const double gap = kernel_volumes || spacing ? std::max(r, 0.5 * (h[i] + h[sj])) : r;
       dt = std::min(dt, gap / (std::max(sound[i], sound[sj]) + closing));
+      if (spacing && closing > 0.0) dt = std::min(dt, r / closing);
     }
   }
   return cfl * dt;
@@ -886,7 +893,7 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
                                         std::vector<double>&);                                                       \
   template double pairwise_stable_dt<D>(const Particles<D>&, const std::vector<Eos>&, const Box<D>&,                 \
                                         const BoundaryImages<D>&, std::span<const Vec<D>>, const NeighborList&,      \
-                                        std::span<const double>, bool, double);                                      \
+                                        std::span<const double>, bool, PairCfl, double);                             \
   template ConservativeCounters pairwise_flux_step<D>(Particles<D>&, const std::vector<Eos>&, const Box<D>&,         \
                                                       const BoundaryKinds<D>&, const BoundaryImages<D>&,             \
                                                       const PairwiseOptions&, const NeighborList&,                   \

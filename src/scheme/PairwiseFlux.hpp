@@ -109,6 +109,12 @@
 
 namespace lpm {
 
+// How long a pair's CFL bound takes its length (time.pair_cfl).
+enum class PairCfl {
+  Distance,  // |d_ij| (with kernel volumes max(|d_ij|, (h_i + h_j) / 2))
+  Spacing,   // max(|d_ij|, (h_i + h_j) / 2), and no pair closes by more than cfl |d_ij| in a step
+};
+
 struct PairwiseOptions {
   ConservativeOrder order = ConservativeOrder::Limited;
   Limiter limiter = Limiter::VanLeer;
@@ -118,6 +124,7 @@ struct PairwiseOptions {
   double shear_dissipation = 0.0;  // alpha of the tangential face force (see above); 0: none
   double neighbor_skin = 0.0;      // f of the reused candidate lists (PairSearch); 0: searched every step
   bool surface_closure = false;    // close the faces of the particles inside a free surface (see the .cpp)
+  PairCfl cfl_length = PairCfl::Distance;  // the pairs' CFL length (pairwise_stable_dt)
 };
 
 // The face between particles lo < hi (hi may be a mirror) at a stage, kept for both sides.
@@ -243,13 +250,14 @@ void pairwise_kernel_sums(const Box<D>& box, double support, const BoundaryImage
                           const PairwiseScratch<D>& s, const std::vector<Vec<D>>& x,
                           const std::vector<Vec<D>>& mirror_x, std::vector<double>& omega);
 
-// The step bound of the form: cfl * min over the candidate pairs of |d_ij| / (max(c_i, c_j) +
-// closing speed), with kernel volumes max(|d_ij|, (h_i + h_j) / 2) for |d_ij|. `sources` as for
-// pairwise_candidates at p's positions (mirrors' velocities reflected from their sources').
+// The step bound of the form: cfl * min over the candidate pairs of L_ij / (max(c_i, c_j) +
+// closing speed), L_ij as `length` says (PairCfl). `sources` as for pairwise_candidates at p's
+// positions (mirrors' velocities reflected from their sources').
 template <int D>
 double pairwise_stable_dt(const Particles<D>& p, const std::vector<Eos>& materials, const Box<D>& box,
                           const BoundaryImages<D>& mirrors, std::span<const Vec<D>> sources,
-                          const NeighborList& candidates, std::span<const double> h, bool kernel_volumes, double cfl);
+                          const NeighborList& candidates, std::span<const double> h, bool kernel_volumes,
+                          PairCfl length, double cfl);
 
 // Advances x, V, u, P of all particles by dt. `mirrors` are the wall mirrors of the fluid (no
 // ghosts) at the current positions, with the free-surface particles in `surface`; `candidates` are the neighbour lists of the particles

@@ -206,7 +206,8 @@ bool NativeStepper<D>::builds_second_order_operators() const {
 template <int D>
 double NativeStepper<D>::stable_dt(const Particles<D>& p, double cfl) const {
   if (scheme_ == Scheme::Pairs)
-    return pairwise_stable_dt<D>(p, materials_, box_, images_, sources_, neighbors_, h_, options_.kernel_volumes, cfl);
+    return pairwise_stable_dt<D>(p, materials_, box_, images_, sources_, neighbors_, h_, options_.kernel_volumes,
+                                 options_.pair_cfl, cfl);
   double s_max = 0.0;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for reduction(max : s_max) schedule(static) if (n >= kMinParallelParticles)

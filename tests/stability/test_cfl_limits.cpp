@@ -166,3 +166,39 @@ TEST_CASE("CFL limits of the conservative form on Sod", "[stability][cfl]") {
     CHECK(limit >= 0.98);
   }
 }
+
+// time.pair_cfl = "spacing" (scheme/PairwiseFlux.hpp, PairCfl): the 2D and 3D flux form's step
+// from the pairs' mean spacing instead of their distance. On Sod 2D (h = 0.01, t = 0.2) the pairs
+// across the contact come to 0.28 h, so the distance rule takes about 2.3 times the steps; the
+// spacing rule must keep the run stable and its error close. Measured at CFL 0.5: L1(rho)
+// 7.606e-3 in 80 steps against 7.597e-3 in 176; stable (valid, error below twice the distance
+// rule's) at every CFL up to 1 (39 steps). Floors: half the steps; the error within 5 % of the
+// distance rule's (a longer SSP-RK2 step may move it either way; an unstable or crossing run is
+// off by 2x and more); the stable CFL at least 0.83, the disk's distance-rule floor (0.78) plus
+// the margin this rule must keep over it.
+TEST_CASE("CFL limits of the 2D flux form on Sod with time.pair_cfl = spacing", "[stability][cfl]") {
+  const std::vector<std::string> base{"particles.spacing=0.01"};
+  auto spec_of = [&](const char* rule) {
+    std::vector<std::string> o = base;
+    o.push_back(fmt::format("time.pair_cfl={}", rule));
+    return problem("sod_2d.toml", o);
+  };
+  const ProblemSpec distance = spec_of("distance"), spacing = spec_of("spacing");
+  const RunResult<2> d = run_native<2>(distance, 0.5), s = run_native<2>(spacing, 0.5);
+  REQUIRE(d.ok());
+  REQUIRE(s.ok());
+  const Errors ed = errors<2>(distance, d.scene.particles, d.t), es = errors<2>(spacing, s.scene.particles, s.t);
+  std::printf("sod 2D h = 0.01, CFL 0.5: distance %ld steps L1(rho) %.4e; spacing %ld steps L1(rho) %.4e\n", d.steps,
+              ed.density, s.steps, es.density);
+  CHECK(s.steps * 2 <= d.steps);
+  CHECK(es.density <= 1.05 * ed.density);
+  const double limit = largest_stable_cfl([&](double cfl) {
+    const RunResult<2> r = run_native<2>(spacing, cfl);
+    const bool stable = r.ok() && r.t >= spacing.time.end_time * (1 - 1e-12) &&
+                        errors<2>(spacing, r.scene.particles, r.t).density <= 2 * ed.density;
+    std::printf("  sod 2D spacing rule cfl %.4f  steps %4ld -> %s\n", cfl, r.steps, stable ? "stable" : "unstable");
+    return stable;
+  });
+  std::printf("sod 2D flux form, time.pair_cfl = spacing: largest stable CFL %.4f\n", limit);
+  CHECK(limit >= 0.83);
+}

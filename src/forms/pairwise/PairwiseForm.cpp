@@ -224,7 +224,8 @@ template <int D>
 double PairwiseForm<D>::pair_dt(double cfl) {
   sources_.assign(work_.x.begin(), work_.x.end());
   sources_.insert(sources_.end(), scratch_.mirror_x.begin(), scratch_.mirror_x.end());
-  return pairwise_stable_dt<D>(work_, materials_, box_, images_, sources_, candidates_, h_, kernel(), cfl);
+  return pairwise_stable_dt<D>(work_, materials_, box_, images_, sources_, candidates_, h_, kernel(), options_.cfl_length,
+                               cfl);
 }
 
 template <int D>

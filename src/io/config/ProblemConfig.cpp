@@ -423,6 +423,11 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   p.time.end_time = tim.number("end_time", "Final time.");
   tim.require(p.time.end_time > 0, "end_time", "must be > 0");
   p.time.cfl = tim.number("cfl", 0.5, "CFL number: dt = cfl * l_min / max(c, |u|).");
+  p.time.pair_cfl = tim.choice(
+      "pair_cfl", {"distance", "spacing"}, "distance",
+      "Conservative form, 2D/3D: the length of each neighbour pair's CFL bound: distance |d_ij|, or spacing "
+      "max(|d_ij|, (h_i + h_j) / 2) with no pair closing by more than cfl |d_ij| in a step (fewer steps where "
+      "lattices of different spacings meet; errors change, docs/performance.md). Ignored elsewhere.");
   tim.require(p.time.cfl > 0 && p.time.cfl <= 1.0, "cfl", fmt::format("must be in (0, 1], got {}", p.time.cfl));
   p.time.dt = tim.optional_number("dt", "Fixed time step (overrides cfl; must itself be stable).");
   if (p.time.dt) tim.require(*p.time.dt > 0, "dt", "must be > 0");

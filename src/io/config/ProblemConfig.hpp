@@ -88,6 +88,7 @@ struct TimeSpec {
   std::string integrator;  // native, arkode
   double end_time = 0.0;
   double cfl = 0.5;
+  std::string pair_cfl = "distance";  // conservative form, 2D/3D: the pairs' CFL length (PairCfl)
   std::optional<double> dt;  // fixed step; otherwise CFL
   long max_steps = 0;
   bool alternate_sweeps = true;
