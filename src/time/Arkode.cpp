@@ -410,21 +410,23 @@ struct ArkodeIntegrator::Impl {
       if (t + dt > failure_horizon) recoveries = 0;
       if (flag == ARK_TSTOP_RETURN) {
         t = tout;
-        if (system.accepted_step && guarded("accepted_step", t, [&] {
-              system.accepted_step(accepted, t, dt, state);
-              return 0;
-            }) != 0)
-          return call_failure(ARK_POSTPROCESS_STEP_FAIL, "accepted_step");
+        if (report_accepted(dt) != 0) return call_failure(ARK_POSTPROCESS_STEP_FAIL, "accepted_step");
         return {flag, flag_name(*calls, flag), {}, t};
       }
       t = tret;
-      if (system.accepted_step && guarded("accepted_step", t, [&] {
-              system.accepted_step(accepted, t, dt, state);
-              return 0;
-            }) != 0)
-          return call_failure(ARK_POSTPROCESS_STEP_FAIL, "accepted_step");
+      if (report_accepted(dt) != 0) return call_failure(ARK_POSTPROCESS_STEP_FAIL, "accepted_step");
       if (system.stop_requested && system.stop_requested()) return {flag, flag_name(*calls, flag), {}, t, true};
     }
+  }
+
+  // The caller's accepted_step hook at (t, state), statistics brought up to date first; -1 if it threw.
+  int report_accepted(double dt) {
+    if (!system.accepted_step) return 0;
+    refresh_stats();
+    return guarded("accepted_step", t, [&] {
+      system.accepted_step(accepted, t, dt, state);
+      return 0;
+    });
   }
 
   // Restarts from the last accepted state (t, accepted) with a step of failed_dt * recovery_cut.

@@ -38,7 +38,7 @@ struct OdeSystem {
   std::function<bool()> stop_requested;
   // Optional: called after every accepted step with the steps accepted so far, the step's end
   // time and size, and its state (e.g. to write checkpoints). At a step that lands on evolve_to's
-  // tout, t is tout and y ARKODE's interpolated state there.
+  // tout, t is tout and y ARKODE's interpolated state there. stats() is current during the call.
   std::function<void(long steps, double t, double dt, std::span<const double> y)> accepted_step;
 };
 

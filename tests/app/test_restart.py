@@ -171,6 +171,16 @@ with tempfile.TemporaryDirectory() as tmp:
     s = json.load(open(os.path.join(d, "summary.json")))
     check(r.returncode == 0 and s["checkpoint"]["step"] == s["steps"] and s["checkpoint"]["written"] == s["steps"] // 25 + 1,
           f"checkpoints every 25 steps and at the end ({s.get('checkpoint')}, {s['steps']} steps)")
+    d2 = os.path.join(tmp, "every_arkode")
+    r = run("run", problem("sod_1d.toml"), "--output", d2, "--set", "particles.spacing=0.005", "--set",
+            "time.integrator=arkode", "--set", "output.checkpoint_every=7", "--set", "time.max_steps=30")
+    with h5py.File(os.path.join(d2, "checkpoint.h5")) as f:
+        steps, rhs = int(f["checkpoint"].attrs["step"]), int(f["checkpoint"].attrs["rhs_evaluations"])
+    # Checkpoints every 7 steps, the last at time.max_steps; SSP_RK3 at a fixed CFL: 3 evaluations
+    # a step and one at the start.
+    s = json.load(open(os.path.join(d2, "summary.json")))
+    check(steps == 30 and rhs == 3 * 30 + 1 and s["checkpoint"]["written"] == 30 // 7 + 1,
+          f"ARKODE checkpoints on a schedule, counting steps and evaluations ({steps}, {rhs}, {s.get('checkpoint')})")
     r = run("run", problem("sod_1d.toml"), "--set", "particles.spacing=0.005", "--restart", os.path.join(d, "checkpoint.h5"))
     s = json.load(open(os.path.join(d, "summary.json")))
     check(r.returncode == 0 and s["final_time"] == 0.2 and snapshots(d) == snapshots(os.path.join(tmp, "sod_1d_flux_whole")),
