@@ -2,9 +2,9 @@
 # Fuzzes the problem-file reader and the checkpoint reader with libFuzzer (clang from Debian):
 #   scripts/fuzz.sh [SECONDS_PER_TARGET] [BUILD_DIR] [--hdf5]       (defaults 60, build-fuzz)
 # Builds the targets of fuzz/ with ASan and UBSan in BUILD_DIR, then runs fuzz_problem and
-# fuzz_checkpoint each for the given time on a copy of its committed corpus (fuzz/corpus/<target>;
-# new inputs go to BUILD_DIR/corpus, not into the repository: merge them with
-# `fuzz_X -merge=1 fuzz/corpus/X BUILD_DIR/corpus/X` when wanted). Exit 0 when no input crashed,
+# fuzz_checkpoint each for the given time from its seed corpus (the shipped problems/ for
+# fuzz_problem, fuzz/corpus/checkpoint for the checkpoint targets); new inputs go to
+# BUILD_DIR/corpus, not into the repository. Exit 0 when no input crashed,
 # hung (10 s), leaked or exhausted 2 GiB; the offending input is kept in BUILD_DIR/artifacts.
 # --hdf5 runs fuzz_checkpoint_hdf5 instead, the probe of HDF5 itself behind a valid checksum
 # (fuzz/fuzz_checkpoint.cpp), and reports what it finds. Exit 77 (a skip for CTest) without clang.
@@ -25,7 +25,8 @@ mkdir -p "$build/artifacts"
 export LSAN_OPTIONS="suppressions=$PWD/fuzz/lsan.supp:print_suppressions=0"
 status=0
 for target in "${targets[@]}"; do
-  corpus="fuzz/corpus/${target%_hdf5}"
+  corpus="fuzz/corpus/checkpoint"
+  [[ $target == problem ]] && corpus="problems"
   work="$build/corpus/$target"
   mkdir -p "$work"
   echo "fuzz_$target: $seconds s from $(ls "$corpus" | wc -l) corpus inputs"

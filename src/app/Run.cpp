@@ -596,35 +596,35 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
   double t_target = 0.0;
   bool pending = false;
   Particles<D> saved;
-  auto checkpoint = [&](const Particles<D>& state, std::span<const double> ode_state, double t, long steps, double dt,
-                        long rhs_evaluations, long rejected) {
+  const ArkodeIntegrator* running = nullptr;
+  // DIR/checkpoint.h5 at `state` (y: ode_state) and time t, with the integrator's counts now.
+  auto checkpoint = [&](const Particles<D>& state, std::span<const double> ode_state, double t) {
+    const ArkodeStats& st = running->stats();
     CheckpointState c = start;
     c.ode_state.assign(ode_state.begin(), ode_state.end());
     c.history = sd.history();
-    c.time = t, c.step = start.step + steps, c.dt = dt;
-    c.rhs_evaluations = start.rhs_evaluations + rhs_evaluations;
-    c.rejected_steps = start.rejected_steps + rejected;
+    c.time = t, c.step = start.step + st.steps, c.dt = st.history.empty() ? start.dt : st.history.back().dt;
+    c.rhs_evaluations = start.rhs_evaluations + st.rhs_evaluations;
+    c.rejected_steps = start.rejected_steps + st.attempts - st.steps;
     out.checkpoint(state, c);
     schedule.written();
     pending = false;
   };
-  const ArkodeIntegrator* running = nullptr;
   // DIR/dt_history.csv, a row per accepted step as it is taken (a restart keeps the earlier rows).
   CsvRows history(out.dir() / "dt_history.csv", "t,dt,failed_attempts,stability_limited",
                   start.step > 0 ? start.time : 0.0);
-  sys.accepted_step = [&](long steps, double t, double dt, std::span<const double> state) {
-      if (!running->stats().history.empty()) {
-        const DtRecord& h = running->stats().history.back();
-        history.row(fmt::format("{:.17g},{:.17g},{},{}", h.t, h.dt, h.failed_attempts, h.stability_limited ? 1 : 0));
-      }
-      if (!schedule.enabled()) return;
-      pending = pending || schedule.due(start.step + steps);
-      if (!pending || t >= t_target) return;
-      saved = p;
-      sd.unpack(state, saved);
-      const ArkodeStats& st = running->stats();
-      checkpoint(saved, state, t, steps, dt, st.rhs_evaluations, st.attempts - st.steps);
-    };
+  sys.accepted_step = [&](long steps, double t, double, std::span<const double> state) {
+    if (!running->stats().history.empty()) {
+      const DtRecord& h = running->stats().history.back();
+      history.row(fmt::format("{:.17g},{:.17g},{},{}", h.t, h.dt, h.failed_attempts, h.stability_limited ? 1 : 0));
+    }
+    if (!schedule.enabled()) return;
+    pending = pending || schedule.due(start.step + steps);
+    if (!pending || t >= t_target) return;
+    saved = p;
+    sd.unpack(state, saved);
+    checkpoint(saved, state, t);
+  };
   const auto t_loop = Clock::now();
   const double output_before = out.seconds();
   ArkodeOptions options = arkode_options(spec, y.size());
@@ -640,7 +640,8 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     tot.t = r.t;
     const long steps = start.step + integrator.stats().steps;
     if (!r.ok()) {
-      tot.failure = r.flag_name == "ARK_TOO_MUCH_WORK"
+      const bool out_of_steps = r.flag_name == "ARK_TOO_MUCH_WORK";
+      tot.failure = out_of_steps
                         ? fmt::format("reached time.max_steps = {} at t = {:.6g}", spec.time.max_steps, r.t)
                         : fmt::format("ARKODE stopped at t = {:.9g} after {} steps: {} ({})", r.t, steps, r.message,
                                       r.flag_name);
@@ -648,27 +649,20 @@ LoopTotals arkode_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
         tot.failure += "; in the last refused state " +
                        particle_state(bad->index, bad->id, bad->P, bad->V, bad->speed, {bad->x.data(), D});
       out.write(p, r.t, steps, out.dir() / "last_good.h5");  // y holds the last accepted state
-      if (r.flag_name == "ARK_TOO_MUCH_WORK") {  // a valid state: --restart with a larger time.max_steps continues it
-        const ArkodeStats& st = integrator.stats();
-        checkpoint(p, y, r.t, st.steps, st.history.empty() ? start.dt : st.history.back().dt, st.rhs_evaluations,
-                   st.attempts - st.steps);
-      }
+      if (out_of_steps) checkpoint(p, y, r.t);  // a valid state: --restart with a larger time.max_steps continues it
       break;
     }
     if (const long bad = first_bad_particle(p, scene.materials); bad >= 0) {
       tot.failure = bad_particle_message(p, static_cast<std::size_t>(bad), steps, r.t);
       break;
     }
-    const ArkodeStats& st = integrator.stats();
-    const double dt = st.history.empty() ? start.dt : st.history.back().dt;
     if (r.interrupted && r.t < t_target) {
       out.snapshot(p, r.t, steps);
-      checkpoint(p, y, r.t, st.steps, dt, st.rhs_evaluations, st.attempts - st.steps);
+      checkpoint(p, y, r.t);
       break;
     }
     out.snapshot(p, t_target, steps);
-    if (schedule.enabled() && k + 1 == spec.output.times.size())
-      checkpoint(p, y, t_target, st.steps, dt, st.rhs_evaluations, st.attempts - st.steps);
+    if (schedule.enabled() && k + 1 == spec.output.times.size()) checkpoint(p, y, t_target);
   }
   tot.loop_seconds = seconds_since(t_loop) - (out.seconds() - output_before);
   const ArkodeStats& st = integrator.stats();
@@ -748,8 +742,7 @@ int run(const ProblemSpec& spec, const std::filesystem::path& dir, const RunCont
   const auto t_start = Clock::now();
   // A scene or a reference the problem cannot have is bad input: fail before any output.
   // A restart reads its checkpoint first: a file that is not this problem's is bad input.
-  require_memory(spec, controls.max_memory);
-  const MemoryEstimate estimate = memory_estimate(spec, controls.max_memory);
+  const MemoryEstimate estimate = require_memory(spec, controls.max_memory);
   std::fprintf(stderr, "%s: about %.0f particles, %.3g MiB estimated (limit %.3g MiB)\n", spec.name.c_str(),
                estimate.particles, estimate.bytes / 1048576.0, estimate.limit / 1048576.0);
   std::optional<Checkpoint<D>> resumed;
@@ -999,17 +992,18 @@ MemoryEstimate memory_estimate(const ProblemSpec& spec, double max_memory) {
   return e;
 }
 
-void require_memory(const ProblemSpec& spec, double max_memory) {
+MemoryEstimate require_memory(const ProblemSpec& spec, double max_memory) {
   const MemoryEstimate e = memory_estimate(spec, max_memory);
   if (!(e.bytes <= e.limit))
     throw ConfigError(fmt::format("{}: about {:.3g} particles would need about {:.3g} GiB, more than the {:.3g} GiB {} "
                                   "(a larger particles.spacing, or --max-memory)",
                                   spec.path, e.particles, e.bytes / 1073741824.0, e.limit / 1073741824.0,
                                   max_memory > 0 ? "--max-memory allows" : "available on this machine"));
+  return e;
 }
 
-void validate_run(const ProblemSpec& spec, double max_memory) {
-  require_memory(spec, max_memory);
+MemoryEstimate validate_run(const ProblemSpec& spec, double max_memory) {
+  const MemoryEstimate e = require_memory(spec, max_memory);
   set_up_or_bad_input(spec, [&] {
     switch (spec.dimension) {
       case 1: build_scene<1>(spec), make_reference<1>(spec, 0.0); return 0;
@@ -1017,6 +1011,7 @@ void validate_run(const ProblemSpec& spec, double max_memory) {
       default: build_scene<3>(spec), make_reference<3>(spec, 0.0); return 0;
     }
   });
+  return e;
 }
 
 void write_reference_csv(const ProblemSpec& spec, double t, int points, const std::filesystem::path& file) {

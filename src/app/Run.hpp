@@ -29,14 +29,14 @@ struct MemoryEstimate {
   double limit = 0.0;  // the bytes allowed (--max-memory, else the machine's available memory)
 };
 MemoryEstimate memory_estimate(const ProblemSpec& spec, double max_memory = 0.0);
-// Throws ConfigError (exit 2) when the estimate exceeds its limit, naming both.
-void require_memory(const ProblemSpec& spec, double max_memory = 0.0);
+// The estimate; throws ConfigError (exit 2) when it exceeds its limit, naming both.
+MemoryEstimate require_memory(const ProblemSpec& spec, double max_memory = 0.0);
 int run_problem(const ProblemSpec& spec, const std::filesystem::path& output, const RunControls& controls = {});
 
 // The checks `run` makes before writing anything, beyond the problem file's own validation:
 // the estimated memory fits (require_memory), the initial states are valid and the requested
-// reference exists. Throws ConfigError.
-void validate_run(const ProblemSpec& spec, double max_memory = 0.0);
+// reference exists. Throws ConfigError; returns the memory estimate it checked.
+MemoryEstimate validate_run(const ProblemSpec& spec, double max_memory = 0.0);
 
 // The native stepper's options as the problem file sets them.
 NativeOptions native_options(const ProblemSpec& spec);

@@ -146,8 +146,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     if (app.got_subcommand("check")) {
-      lpm::validate_run(spec, controls.max_memory);
-      print_check(spec, lpm::memory_estimate(spec, controls.max_memory));
+      print_check(spec, lpm::validate_run(spec, controls.max_memory));
       return 0;
     }
     lpm::install_stop_handlers();

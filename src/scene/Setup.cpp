@@ -122,6 +122,18 @@ InitialState<D> initial_state(const InitialSpec& in, const Eos& eos, const Vec<D
   return st;
 }
 
+namespace {
+
+// The problem's domain, periodic along the axes with periodic sides.
+template <int D>
+Box<D> domain_box(const ProblemSpec& spec) {
+  Box<D> box;
+  box.lo = to_vec<D>(spec.lo);
+  box.hi = to_vec<D>(spec.hi);
+  for (int k = 0; k < D; ++k) box.periodic[k] = spec.boundary[k][0] == BoundaryKind::Periodic;
+  return box;
+}
+
 // The lattices of fluid object f: one, or for a Riemann problem with equal masses two (spacing h
 // left of the discontinuity, h (rho_L/rho_R)^(1/D) right of it), each with its shape and side.
 template <int D>
@@ -189,15 +201,13 @@ double shape_volume(const Shape<D>& shape, const Box<D>& domain) {
   return std::visit(primitive, shape);
 }
 
+}  // namespace
+
 template <int D>
 Scene<D> build_scene(const ProblemSpec& spec) {
   Scene<D> scene;
-  scene.box.lo = to_vec<D>(spec.lo);
-  scene.box.hi = to_vec<D>(spec.hi);
-  for (int k = 0; k < D; ++k) {
-    scene.boundary[k] = spec.boundary[k];
-    scene.box.periodic[k] = spec.boundary[k][0] == BoundaryKind::Periodic;
-  }
+  scene.box = domain_box<D>(spec);
+  for (int k = 0; k < D; ++k) scene.boundary[k] = spec.boundary[k];
   scene.spacing = spec.particles.spacing;
   for (int k = 0; k < D; ++k)
     if (!(2 * spec.particles.spacing <= scene.box.hi[k] - scene.box.lo[k]))
@@ -283,10 +293,7 @@ Scene<D> build_scene(const ProblemSpec& spec) {
 
 template <int D>
 double estimated_particles(const ProblemSpec& spec) {
-  Box<D> domain;
-  domain.lo = to_vec<D>(spec.lo);
-  domain.hi = to_vec<D>(spec.hi);
-  for (int k = 0; k < D; ++k) domain.periodic[k] = spec.boundary[k][0] == BoundaryKind::Periodic;
+  const Box<D> domain = domain_box<D>(spec);
   double n = 0.0;
   for (std::size_t f = 0; f < spec.fluids.size(); ++f) {
     const LatticeKind lattice = lattice_kind_from_name(spec.fluids[f].lattice).value();

@@ -29,8 +29,8 @@ set_tests_properties(lpm_disk_full PROPERTIES LABELS fast SKIP_RETURN_CODE 77)
 add_test(NAME lpm_mutations COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_mutations.py $<TARGET_FILE:lpm>
          ${PROJECT_SOURCE_DIR} 2500 1)
 set_tests_properties(lpm_mutations PROPERTIES LABELS fast)
-# libFuzzer over the problem-file and checkpoint readers, 60 s each from the committed corpus
-# (fuzz/corpus; clang builds them in its own directory): no crash, hang or sanitizer report.
+# libFuzzer over the problem-file and checkpoint readers, 60 s each from their seeds (problems/,
+# fuzz/corpus/checkpoint; clang builds them in its own directory): no crash, hang or sanitizer report.
 add_test(NAME fuzz_readers COMMAND ${PROJECT_SOURCE_DIR}/scripts/fuzz.sh 60 ${CMAKE_BINARY_DIR}/fuzz-build)
 set_tests_properties(fuzz_readers PROPERTIES LABELS "fuzz;slow" SKIP_RETURN_CODE 77 TIMEOUT 3600)
 # The fast suite under ASan + UBSan in its own build (scripts/sanitize.sh; .ci/run runs it too).

@@ -223,8 +223,8 @@ std::size_t physical_memory() {
 
 // HDF5's image starts at the superblock, after the user block it reserved: the block goes before it.
 std::vector<char> seal_checkpoint(std::span<const char> hdf5_image) {
-  std::vector<char> bytes(kUserBlock, '\0');
-  bytes.insert(bytes.end(), hdf5_image.begin(), hdf5_image.end());
+  std::vector<char> bytes(kUserBlock + hdf5_image.size(), '\0');
+  std::copy(hdf5_image.begin(), hdf5_image.end(), bytes.begin() + kUserBlock);
   const std::string header = header_text(bytes.size(), crc_of({bytes.data() + kUserBlock, bytes.size() - kUserBlock}));
   std::memcpy(bytes.data(), header.data(), header.size());
   return bytes;
@@ -258,8 +258,9 @@ void write_checkpoint(const fs::path& file, const Particles<D>& particles, const
                      {"history", state.history}};
   a.integer_arrays = {{"snapshot_steps", steps}, {"snapshot_particles", counts}};
   require_parent_directory(file);
-  SnapshotImage image = snapshot_image<D>(file, particles, {}, state.time, state.step, static_cast<int>(state.snapshots.size()), metadata, kStateFields,
-                                          {}, &a, kUserBlock);
+  const SnapshotImage image = snapshot_image<D>(file, particles, {}, state.time, state.step,
+                                                static_cast<int>(state.snapshots.size()), metadata, kStateFields, {}, &a,
+                                                kUserBlock);
   const std::vector<char> bytes = seal_checkpoint(image.bytes);
   write_file_atomically(file, {bytes.data(), bytes.size()});
 }
