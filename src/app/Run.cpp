@@ -498,7 +498,9 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
                                                                           : "one-sided WLS, order 1";
   const std::string update = !conservative ? fmt::format("{} Strang-split sweeps per step", 2 * D - 1)
                              : D == 1       ? "flux form with a Lagrangian Riemann solver"
-                                            : "pairwise fluxes through WLS faces, Lagrangian Riemann solver, SSP-RK2";
+                             : spec.time.pair_step == "hancock"
+                                 ? "pairwise fluxes through WLS faces, Lagrangian Riemann solver, MUSCL-Hancock"
+                                 : "pairwise fluxes through WLS faces, Lagrangian Riemann solver, SSP-RK2";
   // The 1D flux form treats its ends itself; the 2D/3D one mirrors walls and finds surface particles.
   add_components<D>(tot, scene.boundary, !conservative || D > 1, stepper.seconds(), stepper.search_used(), operators,
                     update);
@@ -947,6 +949,7 @@ NativeOptions native_options(const ProblemSpec& spec) {
   opt.neighbor_skin = spec.scheme.neighbor_skin;
   opt.surface_closure = spec.scheme.surface_closure;
   opt.pair_cfl = spec.time.pair_cfl == "spacing" ? PairCfl::Spacing : PairCfl::Distance;
+  opt.pair_step = spec.time.pair_step == "hancock" ? PairStep::Hancock : PairStep::SspRk2;
   opt.volume = opt.kernel_volumes ? VolumeUpdate::Mass : volume_update_from_name(spec.scheme.volume_update);
   opt.conservative = spec.scheme.form == "conservative";
   opt.search = search_method_from_name(spec.scheme.neighbor_search);

@@ -40,6 +40,39 @@ class Faces {
   // Rates of volume, momentum and total energy of every particle at p's current state (mirrors
   // at s.mirror_x).
   void rates(ConservativeOrder q) {
+    prepare();
+    const std::int64_t n = static_cast<std::int64_t>(p_.size());
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n; ++i) fit(static_cast<std::size_t>(i), q != ConservativeOrder::First);
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n; ++i) lower_faces(static_cast<std::size_t>(i), q);
+    if (o_.surface_closure) close_band(q);
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n; ++i) gather(static_cast<std::size_t>(i), q);
+  }
+
+  // The state half a step of `half_dt` on from p's (PairStep::Hancock) into s.V_half, u_half,
+  // P_half, from the WLS gradients of the fit (which also gives the stage its K, Z and weights):
+  //   V_t = V div u,  u_t = -V grad P,  P_t = -V K div u,
+  // with each gradient limited as a MUSCL-Hancock predictor's slopes are: g of field f (u_c, P)
+  // scaled by phi = minmod(r+, r-, 1), r+- the least-squares ratio of the differences f_j - f_i
+  // to g . d_ij over the pairs with g . d_ij > 0 and < 0 (1 + O(h) in smooth flow, 0 upstream
+  // of a shock, where the central gradient mixes both sides and the unlimited predictor
+  // compressed Noh's cold inflow without heating it: L1(rho) 0.42 against 0.30, h = 0.02).
+  // Each predicted value is then kept within the range of the particle and its pairs; a
+  // predicted state that is not valid is the start state.
+  void predict(double half_dt) {
+    prepare();
+    const std::int64_t n = static_cast<std::int64_t>(p_.size());
+    s_.V_half.resize(n);
+    s_.u_half.resize(n);
+    s_.P_half.resize(n);
+#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n; ++i) predict_one(static_cast<std::size_t>(i), half_dt);
+  }
+
+ private:
+  void prepare() {
     const std::int64_t n = static_cast<std::int64_t>(p_.size());
     s_.E_inv.resize(n);
     s_.grad_V.resize(n);
@@ -55,16 +88,58 @@ class Faces {
     s_.faces.resize(s_.face_count);
     s_.weights.resize(s_.pairs.indices.size());
     s_.shears.resize(o_.shear_dissipation > 0.0 ? s_.face_count : 0);
-#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
-    for (std::int64_t i = 0; i < n; ++i) fit(static_cast<std::size_t>(i), q != ConservativeOrder::First);
-#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
-    for (std::int64_t i = 0; i < n; ++i) lower_faces(static_cast<std::size_t>(i), q);
-    if (o_.surface_closure) close_band(q);
-#pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
-    for (std::int64_t i = 0; i < n; ++i) gather(static_cast<std::size_t>(i), q);
   }
 
- private:
+  void predict_one(std::size_t i, double half_dt) {
+    fit(i, true);
+    const Site a = site(i);
+    double V_lo = a.V, V_hi = a.V, P_lo = a.P, P_hi = a.P;
+    Vec<D> u_lo = a.u, u_hi = a.u;
+    // Fields 0 .. D-1: u_c; field D: P.
+    constexpr int F = D + 1;
+    std::array<Vec<D>, F> g;
+    for (int c = 0; c < D; ++c) g[c] = s_.grad_u[i].row(c).transpose();
+    g[D] = s_.grad_P[i];
+    std::array<double, F> num_p{}, den_p{}, num_m{}, den_m{};
+    for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
+      const Site b = site(static_cast<std::size_t>(s_.pairs.indices[k]));
+      V_lo = std::min(V_lo, b.V);
+      V_hi = std::max(V_hi, b.V);
+      P_lo = std::min(P_lo, b.P);
+      P_hi = std::max(P_hi, b.P);
+      u_lo = u_lo.cwiseMin(b.u);
+      u_hi = u_hi.cwiseMax(b.u);
+      const Vec<D> d = box_.displacement(a.x, b.x);
+      const double w = s_.weights[k];
+      for (int f = 0; f < F; ++f) {
+        const double t = g[f].dot(d);
+        const double delta = f < D ? b.u[f] - a.u[f] : b.P - a.P;
+        if (t > 0.0) {
+          num_p[f] += w * delta * t;
+          den_p[f] += w * t * t;
+        } else if (t < 0.0) {
+          num_m[f] += w * delta * t;
+          den_m[f] += w * t * t;
+        }
+      }
+    }
+    // A field without pairs on one side (a surface particle) keeps its gradient.
+    std::array<double, F> phi;
+    for (int f = 0; f < F; ++f)
+      phi[f] = den_p[f] > 0.0 && den_m[f] > 0.0
+                   ? std::clamp(std::min(num_p[f] / den_p[f], num_m[f] / den_m[f]), 0.0, 1.0)
+                   : 1.0;
+    double div = 0.0;
+    for (int c = 0; c < D; ++c) div += phi[c] * s_.grad_u[i](c, c);
+    const double V = std::clamp(a.V + half_dt * a.V * div, V_lo, V_hi);
+    const Vec<D> u = (a.u - half_dt * a.V * phi[D] * s_.grad_P[i]).cwiseMax(u_lo).cwiseMin(u_hi);
+    const double P = std::clamp(a.P - half_dt * a.V * s_.K[i] * div, P_lo, P_hi);
+    const bool ok = is_valid_state(*a.eos, P, V) && u.allFinite();
+    s_.V_half[i] = ok ? V : a.V;
+    s_.u_half[i] = ok ? u : a.u;
+    s_.P_half[i] = ok ? P : a.P;
+  }
+
   // A particle or a mirror (index n + k: mirror k, its source's state reflected).
   struct Site {
     Vec<D> x, u;
@@ -515,6 +590,19 @@ class Faces {
 // One forward-Euler stage from the start state (V0, u0, P0) with the rates in s; with
 // `average` the result is averaged with the step's start in the conserved variables (the
 // second SSP-RK2 stage). Returns the number of invalid particles (left as computed).
+// Particles whose update is still invalid keep the stage's start state (V1, u1, P1).
+template <int D>
+void keep_valid(Particles<D>& p, const std::vector<Eos>& materials, const PairwiseScratch<D>& s,
+                ConservativeCounters& counters) {
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    if (is_valid_state(materials[p.material[i]], p.P[i], p.V[i]) && p.u[i].allFinite()) continue;
+    ++counters.kept_old_state;
+    p.V[i] = s.V1[i];
+    p.u[i] = s.u1[i];
+    p.P[i] = s.P1[i];
+  }
+}
+
 template <int D>
 std::int64_t apply(Particles<D>& p, const std::vector<Eos>& materials, const PairwiseScratch<D>& s, double dt,
                    bool average, bool kernel) {
@@ -851,16 +939,47 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
       pairwise_rates<D>(p, materials, box, boundary, mirrors, o, ConservativeOrder::First, s);
       invalid = apply(p, materials, s, dt, average, kernel);
     }
-    if (invalid > 0) {
-      for (std::size_t i = 0; i < n; ++i) {
-        if (is_valid_state(materials[p.material[i]], p.P[i], p.V[i]) && p.u[i].allFinite()) continue;
-        ++counters.kept_old_state;
-        p.V[i] = s.V1[i];
-        p.u[i] = s.u1[i];
-        p.P[i] = s.P1[i];
-      }
-    }
+    if (invalid > 0) keep_valid(p, materials, s, counters);
   };
+
+  if (o.step == PairStep::Hancock && o.order != ConservativeOrder::First) {
+    // One stage (MUSCL-Hancock): the rates at the predicted half-step state (Faces::predict), at
+    // the positions half a step on with the particles' velocities (the faces' geometry second
+    // order in time as well), applied to the start state; the particles then move with the
+    // stage's motion. Invalid updates are redone at first order from the start state, as a
+    // stage of SSP-RK2 is. Kernel volumes are refused by the config (their volumes follow the
+    // positions, which this step does not predict with the faces' motion).
+    if (kernel) throw std::logic_error("pairwise_flux_step: the Hancock step does not take kernel volumes");
+    s.u1 = p.u;
+    s.V1 = p.V;
+    s.P1 = p.P;
+    Faces<D>(p, materials, box, boundary, mirrors, o, s).predict(0.5 * dt);
+    for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * s.u0[i]);
+    for (std::size_t k = 0; k < mirrors.size(); ++k)
+      s.mirror_x[k] = mirrors.x[k] + reflected<D>(mirrors, k, Vec<D>(0.5 * dt * s.u0[mirrors.source[k]]));
+    p.u = s.u_half;
+    p.V = s.V_half;
+    p.P = s.P_half;
+    pairwise_rates<D>(p, materials, box, boundary, mirrors, o, o.order, s);
+    p.x = s.x0;
+    p.u = s.u1;
+    p.V = s.V1;
+    p.P = s.P1;
+    s.mirror_x = mirrors.x;
+    std::int64_t invalid = apply(p, materials, s, dt, false, false);
+    if (invalid > 0) {
+      counters.lowered_to_first_order += invalid;
+      p.u = s.u1;
+      p.V = s.V1;
+      p.P = s.P1;
+      pairwise_rates<D>(p, materials, box, boundary, mirrors, o, ConservativeOrder::First, s);
+      invalid = apply(p, materials, s, dt, false, false);
+    }
+    if (invalid > 0) keep_valid(p, materials, s, counters);
+    for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.motion[i]);
+    release_faces(s);
+    return counters;
+  }
 
   stage(false);
   if (!kernel) move(false);

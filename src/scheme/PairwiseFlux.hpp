@@ -115,6 +115,12 @@ enum class PairCfl {
   Spacing,   // max(|d_ij|, (h_i + h_j) / 2), and no pair closes by more than cfl |d_ij| in a step
 };
 
+// How the native step advances the flux form in time (time.pair_step).
+enum class PairStep {
+  SspRk2,   // Heun: two stages, faces rebuilt at the second stage's positions
+  Hancock,  // one stage: the rates at a half-step predictor (see pairwise_flux_step)
+};
+
 struct PairwiseOptions {
   ConservativeOrder order = ConservativeOrder::Limited;
   Limiter limiter = Limiter::VanLeer;
@@ -125,6 +131,7 @@ struct PairwiseOptions {
   double neighbor_skin = 0.0;      // f of the reused candidate lists (PairSearch); 0: searched every step
   bool surface_closure = false;    // close the faces of the particles inside a free surface (see the .cpp)
   PairCfl cfl_length = PairCfl::Distance;  // the pairs' CFL length (pairwise_stable_dt)
+  PairStep step = PairStep::SspRk2;        // the native step's time scheme (pairwise_flux_step)
 };
 
 // The face between particles lo < hi (hi may be a mirror) at a stage, kept for both sides.
@@ -178,6 +185,8 @@ struct PairwiseScratch {
   std::vector<double> kernel_scale;  // m V omega of each particle at the first step
   std::vector<std::int64_t> kernel_ids;  // the particles' ids then
   std::vector<Vec<D>> x_new, mirror_new;  // positions the stage moves to, with the mirrors
+  std::vector<Vec<D>> u_half;             // PairStep::Hancock: the predicted velocities at the half step
+  std::vector<double> V_half, P_half;     // and volumes and pressures
 };
 
 // The pieces of a step, shared by pairwise_flux_step (with NativeStepper) and the form behind the

@@ -270,18 +270,19 @@ void NativeStepper<D>::step_cells_1d(Particles<D>& p, double dt) {
   }
 }
 
-// SSP-RK2 on the pairwise fluxes (scheme/PairwiseFlux.hpp).
+// SSP-RK2 or MUSCL-Hancock on the pairwise fluxes (scheme/PairwiseFlux.hpp, PairStep).
 template <int D>
 void NativeStepper<D>::step_pairs(Particles<D>& p, double dt) {
   const ConservativeOrder order = conservative_order(options_.method);
-  const PairwiseOptions o{order,          options_.limiter,        options_.support,
-                          options_.vacuum_pressure, options_.kernel_volumes, options_.shear_dissipation,
-                          options_.neighbor_skin,   options_.surface_closure};
+  PairwiseOptions o{order,          options_.limiter,        options_.support,
+                    options_.vacuum_pressure, options_.kernel_volumes, options_.shear_dissipation,
+                    options_.neighbor_skin,   options_.surface_closure};
+  o.step = options_.pair_step;
   const ConservativeCounters c =
       pairwise_flux_step<D>(p, materials_, box_, boundary_, images_, o, neighbors_, h_, dt, pairwise_scratch_);
   counters_.lowered_to_first_order += c.lowered_to_first_order;
   counters_.kept_old_state += c.kept_old_state;
-  counters_.sweeps += order == ConservativeOrder::First ? 1 : 2;
+  counters_.sweeps += order == ConservativeOrder::First || o.step == PairStep::Hancock ? 1 : 2;
 }
 
 // Strang-split Beam-Warming sweeps (scheme/Sweep.hpp), positions by the trapezoid rule.

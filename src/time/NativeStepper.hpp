@@ -38,6 +38,7 @@ struct NativeOptions {
   double neighbor_skin = 0.0;      // 2D/3D conservative form: skin of the reused candidate lists (PairSearch)
   bool surface_closure = false;    // 2D/3D conservative form: close the faces inside free surfaces (PairwiseOptions)
   PairCfl pair_cfl = PairCfl::Distance;  // 2D/3D conservative form: the pairs' CFL length (pairwise_stable_dt)
+  PairStep pair_step = PairStep::SspRk2;  // 2D/3D conservative form: the step's time scheme (pairwise_flux_step)
   bool conservative = false;     // flux form instead of sweeps: scheme/Conservative1D.hpp (1D), PairwiseFlux.hpp (2D, 3D)
 };
 

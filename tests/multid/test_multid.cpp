@@ -387,6 +387,12 @@ TEST_CASE("Conservative-form keys: kernel volumes and shear dissipation need the
   CHECK_THROWS_AS(problem("sod_2d.toml", {"scheme.shear_dissipation=-1"}), ConfigError);
   CHECK(problem("sod_2d.toml", {}).scheme.shear_dissipation == 1.0);
   CHECK(problem("sedov_2d.toml", {}).scheme.volume_update == "kernel");
+  // The Hancock step needs limited slopes and flux volumes; elsewhere it is ignored.
+  CHECK_THROWS_AS(problem("sod_2d.toml", {"scheme.method=beam_warming", "time.pair_step=hancock"}), ConfigError);
+  CHECK_THROWS_AS(problem("sedov_2d.toml", {"time.pair_step=hancock"}), ConfigError);
+  CHECK_THROWS_AS(problem("sod_2d.toml", {"time.pair_step=heun"}), ConfigError);
+  CHECK(problem("sod_2d.toml", {"time.pair_step=hancock"}).time.pair_step == "hancock");
+  CHECK(problem("sod_1d.toml", {"time.pair_step=hancock"}).time.pair_step == "hancock");
 }
 
 TEST_CASE("Riemann keys: normal and axis exclude each other, normal is normalised", "[multid][config]") {
@@ -598,6 +604,53 @@ TEST_CASE("Pairwise flux form: second order on a smooth 2D wave", "[multid][cons
   }
   std::printf("conservative sound wave 2D: %.3e %.3e, order %.2f\n", e[0], e[1], std::log2(e[0] / e[1]));
   CHECK(std::log2(e[0] / e[1]) >= 1.7);
+}
+
+// time.pair_step = "hancock" (scheme/PairwiseFlux.hpp, PairStep::Hancock): one face evaluation
+// per step at a limited half-step predictor instead of SSP-RK2's two. Measured (limited, CFL
+// 0.5): sound wave L1(rho) 9.78e-9, 2.82e-9 (order 1.79; SSP-RK2 1.30e-8, 3.43e-9), Sod 2D at
+// h = 0.01 7.33e-3 against 7.60e-3. Bounds: the order floor of the SSP-RK2 test above; Sod
+// within 2 % of SSP-RK2's (an unlimited predictor, or one without the range bound, is off by
+// more on shocks); conservation and uniform states as for SSP-RK2 (round-off).
+TEST_CASE("Pairwise flux form, Hancock step: second order, conservative, uniform states kept, Sod as SSP-RK2",
+          "[multid][conservative][hancock]") {
+  const std::string hancock = "time.pair_step=hancock";
+  std::vector<double> e;
+  for (double h : {0.025, 0.0125}) {
+    const ProblemSpec spec = problem("sound_wave_2d.toml", {"scheme.form=conservative", "scheme.method=beam_warming_limited",
+                                                            fmt::format("particles.spacing={}", h), hancock});
+    const RunResult<2> r = run_to_end<2>(spec);
+    CHECK(invalid(r.counters) == 0);
+    e.push_back(l1_density<2>(spec, r.particles));
+  }
+  std::printf("conservative sound wave 2D, Hancock step: %.3e %.3e, order %.2f\n", e[0], e[1], std::log2(e[0] / e[1]));
+  CHECK(std::log2(e[0] / e[1]) >= 1.7);
+
+  const ProblemSpec yee = problem("yee_vortex_2d.toml", {"scheme.form=conservative", "particles.spacing=0.5",
+                                                         "scheme.method=beam_warming_limited", hancock});
+  Scene<2> scene = build_scene<2>(yee);
+  NativeStepper<2> stepper(scene.box, scene.boundary, scene.materials, native_options(yee));
+  const Totals<2> before = totals<2>(scene, scene.particles);
+  test::step_n(stepper, scene.particles, 30, 0.5);
+  const Totals<2> after = totals<2>(scene, scene.particles);
+  CHECK(std::abs(after.volume / before.volume - 1.0) < 1e-13);
+  CHECK(std::abs(after.energy / before.energy - 1.0) < 1e-13);
+  CHECK((after.momentum - before.momentum).norm() / before.momentum.norm() < 1e-13);
+  CHECK(stepper.counters().sweeps == 30);  // one face evaluation per step
+
+  const ProblemSpec walls = problem("uniform_2d.toml", {"scheme.form=conservative", "boundary.x=wall", "boundary.y=wall",
+                                                        "particles.lattice=square", "scheme.method=beam_warming_limited",
+                                                        "domain.hi=[1.0, 0.9]", "fluid.0.geometry.hi=[1.0, 0.9]", hancock});
+  CHECK(uniform_drift<2>(walls, 20) < 1e-12);
+
+  const ProblemSpec sod_ssp = problem("sod_2d.toml", {"particles.spacing=0.01"});
+  const ProblemSpec sod_hancock = problem("sod_2d.toml", {"particles.spacing=0.01", hancock});
+  const RunResult<2> rs = run_to_end<2>(sod_ssp), rh = run_to_end<2>(sod_hancock);
+  CHECK(invalid(rh.counters) == 0);
+  const double es = l1_density<2>(sod_ssp, rs.particles), eh = l1_density<2>(sod_hancock, rh.particles);
+  std::printf("sod 2D h = 0.01: SSP-RK2 %.4e (%lld steps), Hancock %.4e (%lld steps)\n", es,
+              static_cast<long long>(rs.counters.steps), eh, static_cast<long long>(rh.counters.steps));
+  CHECK(eh <= 1.02 * es);
 }
 
 TEST_CASE("Sod 2D along x, conservative form: L1 of density falls at the 1D rate", "[multid][conservative]") {

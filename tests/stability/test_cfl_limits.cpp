@@ -202,3 +202,26 @@ TEST_CASE("CFL limits of the 2D flux form on Sod with time.pair_cfl = spacing", 
   std::printf("sod 2D flux form, time.pair_cfl = spacing: largest stable CFL %.4f\n", limit);
   CHECK(limit >= 0.83);
 }
+
+// time.pair_step = "hancock" (scheme/PairwiseFlux.hpp, PairStep::Hancock): one face evaluation
+// per step at a limited half-step predictor. Measured on Sod 2D (h = 0.01, t = 0.2): L1(rho)
+// 7.33e-3, 7.24e-3, 7.13e-3, 7.09e-3 at CFL 0.5, 0.7, 0.9, 1 (SSP-RK2 7.60e-3 ... 7.84e-3):
+// stable at every CFL up to 1, its error falling as the CFL number grows, as the 1D Hancock
+// step's does. Floor: the same 0.83 as the spacing rule above (the disk's distance-rule floor
+// plus a margin), with stability judged against twice the SSP-RK2 error at CFL 0.5.
+TEST_CASE("CFL limits of the 2D flux form on Sod with time.pair_step = hancock", "[stability][cfl]") {
+  const ProblemSpec ssp = problem("sod_2d.toml", {"particles.spacing=0.01"});
+  const ProblemSpec hancock = problem("sod_2d.toml", {"particles.spacing=0.01", "time.pair_step=hancock"});
+  const RunResult<2> s = run_native<2>(ssp, 0.5);
+  REQUIRE(s.ok());
+  const double reference = errors<2>(ssp, s.scene.particles, s.t).density;
+  const double limit = largest_stable_cfl([&](double cfl) {
+    const RunResult<2> r = run_native<2>(hancock, cfl);
+    const bool stable = r.ok() && r.t >= hancock.time.end_time * (1 - 1e-12) &&
+                        errors<2>(hancock, r.scene.particles, r.t).density <= 2 * reference;
+    std::printf("  sod 2D Hancock step cfl %.4f  steps %4ld -> %s\n", cfl, r.steps, stable ? "stable" : "unstable");
+    return stable;
+  });
+  std::printf("sod 2D flux form, time.pair_step = hancock: largest stable CFL %.4f\n", limit);
+  CHECK(limit >= 0.83);
+}

@@ -428,6 +428,21 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
       "Conservative form, 2D/3D: the length of each neighbour pair's CFL bound: distance |d_ij|, or spacing "
       "max(|d_ij|, (h_i + h_j) / 2) with no pair closing by more than cfl |d_ij| in a step (fewer steps where "
       "lattices of different spacings meet; errors change, docs/performance.md). Ignored elsewhere.");
+  p.time.pair_step = tim.choice(
+      "pair_step", {"ssp_rk2", "hancock"}, "ssp_rk2",
+      "Conservative form, 2D/3D, native stepper: the time scheme of the pairwise fluxes: ssp_rk2 (two stages, "
+      "faces rebuilt at the second), or hancock (one stage at a limited half-step predictor: fewer face "
+      "evaluations, errors change, docs/performance.md). Ignored elsewhere.");
+  if (p.time.pair_step == "hancock" && p.scheme.form == "conservative" && dim > 1 && p.time.integrator == "native") {
+    // Unlimited Beam-Warming slopes under the one-stage step grew without bound on the 2D sound
+    // wave (h = 0.0125: L1(P) 1.3e-4 for an amplitude of 1e-6); kernel volumes follow the
+    // positions, which the predictor does not move with the faces' motion.
+    tim.require(p.scheme.method != "beam_warming", "pair_step",
+                "\"hancock\" needs limited slopes (scheme.method = \"beam_warming_limited\" or \"upwind\"): with "
+                "unlimited Beam-Warming slopes the one-stage step is unstable");
+    tim.require(p.scheme.volume_update != "kernel", "pair_step",
+                "\"hancock\" does not take kernel volumes (scheme.volume_update = \"kernel\"): use \"ssp_rk2\"");
+  }
   tim.require(p.time.cfl > 0 && p.time.cfl <= 1.0, "cfl", fmt::format("must be in (0, 1], got {}", p.time.cfl));
   p.time.dt = tim.optional_number("dt", "Fixed time step (overrides cfl; must itself be stable).");
   if (p.time.dt) tim.require(*p.time.dt > 0, "dt", "must be > 0");

@@ -89,6 +89,7 @@ struct TimeSpec {
   double end_time = 0.0;
   double cfl = 0.5;
   std::string pair_cfl = "distance";  // conservative form, 2D/3D: the pairs' CFL length (PairCfl)
+  std::string pair_step = "ssp_rk2";  // conservative form, 2D/3D, native stepper: the time scheme (PairStep)
   std::optional<double> dt;  // fixed step; otherwise CFL
   long max_steps = 0;
   bool alternate_sweeps = true;
