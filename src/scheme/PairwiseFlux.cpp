@@ -249,7 +249,7 @@ class Faces {
             const Vec<D>* given_area = nullptr) const {
     FaceWork w;
     SlopeProblem problems[2];
-    if (!face_work(lo, hi, q, f, w, problems, known_weight, given_area)) return false;
+    if (!face_work(lo, site(lo), hi, q, f, w, problems, known_weight, given_area)) return false;
     if (w.reconstructed) {
       std::array<double, 3> slopes[2];
       characteristic_slopes(problems, q, o_.limiter, slopes);
@@ -263,11 +263,12 @@ class Faces {
   // w.reconstructed, the slope problems of lo and hi in slopes[0] and [1]. `known_weight`: the
   // pair's weight from fit() (the same bits: displacements and weights are symmetric), or null;
   // `given_area`: the area vector to use instead of the pair's own (the surface closure's).
-  bool face_work(std::size_t lo, std::size_t hi, ConservativeOrder q, Face& f, FaceWork& w, SlopeProblem* slopes,
-                 const double* known_weight = nullptr, const Vec<D>* given_area = nullptr) const {
+  // `a` is site(lo), which a row of lo's faces computes once.
+  bool face_work(std::size_t lo, const Site& a, std::size_t hi, ConservativeOrder q, Face& f, FaceWork& w,
+                 SlopeProblem* slopes, const double* known_weight = nullptr, const Vec<D>* given_area = nullptr) const {
     // A face of a particle marked in s.first_order is reconstructed at first order on both sides.
     if (!s_.first_order.empty() && (s_.first_order[lo] || s_.first_order[source(hi)])) q = ConservativeOrder::First;
-    const Site a = site(lo), b = site(hi);
+    const Site b = site(hi);
     const Vec<D> d = box_.displacement(a.x, b.x);
     const double weight_ab = known_weight ? *known_weight : weight(a, b, d);
     if (weight_ab == 0.0) return false;
@@ -327,58 +328,55 @@ class Faces {
 
   // The faces of i with its higher partners (mirrors included), each computed once for both
   // sides and stored without what the area vector gives (area and normal). The row's faces go
-  // through face()'s stages together: the slopes of all of them (characteristic_slopes), then all
-  // Riemann problems (lagrangian_riemann_batch), so that the divisions of different faces
-  // overlap; the same bits as face() face by face.
+  // through face()'s stages a chunk at a time: the slopes of all of them (characteristic_slopes),
+  // then all Riemann problems (lagrangian_riemann_batch), so that the divisions of different
+  // faces overlap; the same bits as face() face by face.
   void lower_faces(std::size_t i, ConservativeOrder q) {
-    struct Row {
-      std::vector<FaceWork> work;
-      std::vector<Index> ids;
-      std::vector<SlopeProblem> slope_problems;
-      std::vector<std::array<double, 3>> slopes;
-      std::vector<RiemannProblem> problems;
-      std::vector<FaceFlux> fluxes;
+    constexpr int kChunk = 16;
+    FaceWork work[kChunk];
+    Index ids[kChunk];
+    SlopeProblem slope_problems[2 * kChunk];
+    std::array<double, 3> slopes[2 * kChunk];
+    RiemannProblem problems[kChunk];
+    FaceFlux fluxes[kChunk];
+    int count = 0, slope_count = 0;
+    auto flush = [&]() {
+      characteristic_slopes(std::span<const SlopeProblem>(slope_problems, slope_count), q, o_.limiter,
+                            std::span<std::array<double, 3>>(slopes, slope_count));
+      int next = 0;
+      for (int k = 0; k < count; ++k) {
+        if (work[k].reconstructed) {
+          finish(work[k], &slopes[next]);
+          next += 2;
+        }
+        problems[k] = work[k].problem;
+      }
+      lagrangian_riemann_batch(std::span<const RiemannProblem>(problems, count), std::span<FaceFlux>(fluxes, count));
+      for (int k = 0; k < count; ++k) s_.faces[ids[k]].flux = fluxes[k];
+      count = slope_count = 0;
     };
-    thread_local Row row;
-    row.work.clear();
-    row.ids.clear();
-    row.slope_problems.clear();
     Face f;
+    const Site a = site(i);
     for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(s_.pairs.indices[k]);
       if (j < i) continue;
       const Index id = s_.face_of[k];
       if (closed_pair(i, j)) {  // the area vector only: close_band corrects it and adds the flux
-        const Site a = site(i), b = site(j);
+        const Site b = site(j);
         s_.faces[id].A = area_of(a, b, i, j, box_.displacement(a.x, b.x), s_.weights[k]);
         continue;
       }
-      FaceWork w;
-      SlopeProblem problems[2];
-      if (!face_work(i, j, q, f, w, problems, &s_.weights[k])) {
+      if (!face_work(i, a, j, q, f, work[count], &slope_problems[slope_count], &s_.weights[k])) {
         s_.faces[id].A.setZero();
         continue;
       }
       s_.faces[id].A = f.A;
       if (!s_.shears.empty()) s_.shears[id] = {f.shear, f.work};
-      if (w.reconstructed) row.slope_problems.insert(row.slope_problems.end(), problems, problems + 2);
-      row.work.push_back(w);
-      row.ids.push_back(id);
+      if (work[count].reconstructed) slope_count += 2;
+      ids[count++] = id;
+      if (count == kChunk) flush();
     }
-    row.slopes.resize(row.slope_problems.size());
-    characteristic_slopes(row.slope_problems, q, o_.limiter, row.slopes);
-    row.problems.resize(row.work.size());
-    std::size_t next = 0;
-    for (std::size_t k = 0; k < row.work.size(); ++k) {
-      if (row.work[k].reconstructed) {
-        finish(row.work[k], &row.slopes[next]);
-        next += 2;
-      }
-      row.problems[k] = row.work[k].problem;
-    }
-    row.fluxes.resize(row.problems.size());
-    lagrangian_riemann_batch(row.problems, row.fluxes);
-    for (std::size_t k = 0; k < row.ids.size(); ++k) s_.faces[row.ids[k]].flux = row.fluxes[k];
+    if (count > 0) flush();
   }
 
   // Surface closure (PairwiseOptions::surface_closure): the faces of the band, the particles one
@@ -684,10 +682,10 @@ inline void number_faces(const NeighborList& pairs, std::vector<Index>& face_of,
 // face) is returned rather than kept resident beside the next step's neighbour search.
 template <int D>
 void release_faces(PairwiseScratch<D>& s) {
-  std::vector<PairFace<D>>().swap(s.faces);
+  decltype(s.faces)().swap(s.faces);
   std::vector<PairShear<D>>().swap(s.shears);
   std::vector<Index>().swap(s.face_of);
-  std::vector<double>().swap(s.weights);
+  decltype(s.weights)().swap(s.weights);
 }
 
 }  // namespace

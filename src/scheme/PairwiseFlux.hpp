@@ -93,7 +93,10 @@
 // sum) and its pressure fell tenfold.
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <span>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -147,6 +150,28 @@ struct PairShear {
   double work;   // force . (tangential velocity of the face): its work on lo
 };
 
+// An allocator whose resize leaves new elements default-initialised (for doubles and Eigen
+// vectors: not written), for the per-stage arrays that the stage writes in full before reading:
+// a value-initialising resize cleared the faces and weights of every stage, 2 % of Sod 2D's run.
+template <class T>
+struct UninitialisedAllocator : std::allocator<T> {
+  template <class U>
+  struct rebind {
+    using other = UninitialisedAllocator<U>;
+  };
+  UninitialisedAllocator() = default;
+  template <class U>
+  UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
+  template <class U>
+  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
+    ::new (static_cast<void*>(p)) U;
+  }
+  template <class U, class... Args>
+  void construct(U* p, Args&&... args) {
+    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+  }
+};
+
 template <int D>
 struct PairwiseScratch {
   using Matrix = Eigen::Matrix<double, D, D>;
@@ -156,8 +181,9 @@ struct PairwiseScratch {
   // -1 for a pair that only the higher particle lists (then computed from that side).
   std::vector<Index> face_of;
   std::size_t face_count = 0;
-  std::vector<PairFace<D>> faces;    // at the stage
-  std::vector<double> weights;       // w_ij at the stage, per position in `pairs`
+  // At the stage; written in full (every stored face's A, and the flux of each with area) before read.
+  std::vector<PairFace<D>, UninitialisedAllocator<PairFace<D>>> faces;
+  std::vector<double, UninitialisedAllocator<double>> weights;  // w_ij at the stage, per position in `pairs`
   std::vector<PairShear<D>> shears;  // with shear dissipation only: of `faces`
   std::vector<double> h;     // local spacing at the step's start
   std::vector<Matrix> E_inv; // E_i^-1 at the stage's positions
