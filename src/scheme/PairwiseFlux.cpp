@@ -162,7 +162,7 @@ class Faces {
     return m;
   }
   std::size_t source(std::size_t j) const { return is_mirror(j) ? mirrors_.source[j - p_.size()] : j; }
-  Site site(std::size_t j) const {
+  [[gnu::always_inline]] Site site(std::size_t j) const {
     const std::size_t i = source(j);
     return {is_mirror(j) ? s_.mirror_x[j - p_.size()] : p_.x[i], reflect(j, p_.u[i]), p_.V[i], p_.P[i],
             p_.m[i] * p_.V[i], s_.h[i], &materials_[p_.material[i]]};
