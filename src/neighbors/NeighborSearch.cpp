@@ -120,15 +120,24 @@ void NeighborSearch<D>::find_pairs(std::span<const Vec<D>> sources, std::size_t 
             },
             own_, rows_);
   transpose_rows(own_, n_queries, found_by_);
+  // found_by's rows are ascending (transpose_rows): each row is its own row sorted, merged with
+  // found_by's, each index once (the union, as a sort of both with duplicates removed gives it).
   fill_rows(n_queries, {}, threads_for(n_queries / 4),
             [&](std::size_t i, int, std::vector<Index>& out) {
-              const std::size_t start = out.size();
-              const auto own = own_.of(i), found_by = found_by_.of(i);
-              out.insert(out.end(), own.begin(), own.end());
-              out.insert(out.end(), found_by.begin(), found_by.end());
-              const auto row = out.begin() + static_cast<std::ptrdiff_t>(start);
-              std::sort(row, out.end());
-              out.erase(std::unique(row, out.end()), out.end());
+              thread_local std::vector<Index> own;
+              const auto listed = own_.of(i), found_by = found_by_.of(i);
+              own.assign(listed.begin(), listed.end());
+              std::sort(own.begin(), own.end());
+              auto a = own.begin();
+              auto b = found_by.begin();
+              Index last = -1;
+              auto emit = [&](Index j) {
+                if (j != last) out.push_back(j);
+                last = j;
+              };
+              while (a != own.end() && b != found_by.end()) emit(*b < *a ? *b++ : *a++);
+              while (a != own.end()) emit(*a++);
+              while (b != found_by.end()) emit(*b++);
             },
             list, merge_rows_);
   // The intermediate lists hold several copies of every pair: returned now, so that they are
