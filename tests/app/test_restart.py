@@ -81,6 +81,7 @@ with tempfile.TemporaryDirectory() as tmp:
         ("sod_1d_flux", "sod_1d.toml", ["particles.spacing=0.005"], None, True),
         ("pulse_1d_particle", "gaussian_pulse_1d.toml", ["particles.spacing=0.01"], None, True),
         ("sod_2d_pairs", "sod_2d.toml", ["particles.spacing=0.02"], None, True),
+        ("sod_2d_pairs_hancock", "sod_2d.toml", ["particles.spacing=0.02", "time.pair_step=hancock"], None, True),
         ("sound_2d_sweeps", "sound_wave_2d.toml", ["particles.spacing=0.05", "time.end_time=0.1", "output.times=[0.05, 0.1]"], 3, True),
         ("disk_2d_surface", "liquid_disk_2d.toml", ["particles.spacing=0.05", "time.end_time=0.004"], None, True),
         ("disk_2d_particle", "liquid_disk_2d.toml",
