@@ -944,10 +944,9 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     // One stage (MUSCL-Hancock): the rates at the predicted half-step state (Faces::predict), at
     // the positions half a step on with the particles' velocities (the faces' geometry second
     // order in time as well), applied to the start state; the particles then move with the
-    // stage's motion. Invalid updates are redone at first order from the start state, as a
-    // stage of SSP-RK2 is. Kernel volumes are refused by the config (their volumes follow the
-    // positions, which this step does not predict with the faces' motion).
-    if (kernel) throw std::logic_error("pairwise_flux_step: the Hancock step does not take kernel volumes");
+    // stage's motion. Kernel volumes take the predicted volumes from the kernel sums at the half
+    // step's positions, and the new ones from those at the new positions. Invalid updates are
+    // redone at first order from the start state, as a stage of SSP-RK2 is.
     s.u1 = p.u;
     s.V1 = p.V;
     s.P1 = p.P;
@@ -955,6 +954,10 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * s.u0[i]);
     for (std::size_t k = 0; k < mirrors.size(); ++k)
       s.mirror_x[k] = mirrors.x[k] + reflected<D>(mirrors, k, Vec<D>(0.5 * dt * s.u0[mirrors.source[k]]));
+    if (kernel) {
+      pairwise_kernel_sums<D>(box, o.support, mirrors, s, p.x, s.mirror_x, s.omega);
+      for (std::size_t i = 0; i < n; ++i) s.V_half[i] = s.kernel_scale[i] / (p.m[i] * s.omega[i]);
+    }
     p.u = s.u_half;
     p.V = s.V_half;
     p.P = s.P_half;
@@ -964,17 +967,19 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     p.V = s.V1;
     p.P = s.P1;
     s.mirror_x = mirrors.x;
-    std::int64_t invalid = apply(p, materials, s, dt, false, false);
+    move(false);
+    std::int64_t invalid = apply(p, materials, s, dt, false, kernel);
     if (invalid > 0) {
       counters.lowered_to_first_order += invalid;
       p.u = s.u1;
       p.V = s.V1;
       p.P = s.P1;
       pairwise_rates<D>(p, materials, box, boundary, mirrors, o, ConservativeOrder::First, s);
-      invalid = apply(p, materials, s, dt, false, false);
+      move(false);
+      invalid = apply(p, materials, s, dt, false, kernel);
     }
     if (invalid > 0) keep_valid(p, materials, s, counters);
-    for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + dt * s.motion[i]);
+    p.x = s.x_new;
     release_faces(s);
     return counters;
   }

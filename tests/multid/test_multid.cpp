@@ -387,9 +387,9 @@ TEST_CASE("Conservative-form keys: kernel volumes and shear dissipation need the
   CHECK_THROWS_AS(problem("sod_2d.toml", {"scheme.shear_dissipation=-1"}), ConfigError);
   CHECK(problem("sod_2d.toml", {}).scheme.shear_dissipation == 1.0);
   CHECK(problem("sedov_2d.toml", {}).scheme.volume_update == "kernel");
-  // The Hancock step needs limited slopes and flux volumes; elsewhere it is ignored.
+  // The Hancock step needs limited slopes; elsewhere (1D, the particle form, ARKODE) it is ignored.
   CHECK_THROWS_AS(problem("sod_2d.toml", {"scheme.method=beam_warming", "time.pair_step=hancock"}), ConfigError);
-  CHECK_THROWS_AS(problem("sedov_2d.toml", {"time.pair_step=hancock"}), ConfigError);
+  CHECK(problem("sedov_2d.toml", {"time.pair_step=hancock"}).time.pair_step == "hancock");
   CHECK_THROWS_AS(problem("sod_2d.toml", {"time.pair_step=heun"}), ConfigError);
   CHECK(problem("sod_2d.toml", {"time.pair_step=hancock"}).time.pair_step == "hancock");
   CHECK(problem("sod_1d.toml", {"time.pair_step=hancock"}).time.pair_step == "hancock");
@@ -651,6 +651,20 @@ TEST_CASE("Pairwise flux form, Hancock step: second order, conservative, uniform
   std::printf("sod 2D h = 0.01: SSP-RK2 %.4e (%lld steps), Hancock %.4e (%lld steps)\n", es,
               static_cast<long long>(rs.counters.steps), eh, static_cast<long long>(rh.counters.steps));
   CHECK(eh <= 1.02 * es);
+
+  // Kernel volumes (Sedov, h = 0.04): the predicted and new volumes from the kernel sums at the
+  // half-step and new positions. Measured L1(rho) 0.1863 against SSP-RK2's 0.2097 (the
+  // summaries at h = 0.02: 0.0806 against 0.0859); energy kept to round-off as with SSP-RK2.
+  const ProblemSpec sedov_ssp = problem("sedov_2d.toml", {"particles.spacing=0.04"});
+  const ProblemSpec sedov_hancock = problem("sedov_2d.toml", {"particles.spacing=0.04", hancock});
+  const Scene<2> start = build_scene<2>(sedov_hancock);
+  const double e0 = totals<2>(start, start.particles).energy;
+  const RunResult<2> ks = run_to_end<2>(sedov_ssp), kh = run_to_end<2>(sedov_hancock);
+  CHECK(kh.counters.kept_old_state == 0);
+  const double ls = l1_density<2>(sedov_ssp, ks.particles), lh = l1_density<2>(sedov_hancock, kh.particles);
+  std::printf("sedov 2D h = 0.04: SSP-RK2 %.4f, Hancock %.4f\n", ls, lh);
+  CHECK(lh <= 1.02 * ls);
+  CHECK(std::abs(totals<2>(start, kh.particles).energy / e0 - 1.0) < 1e-12);
 }
 
 TEST_CASE("Sod 2D along x, conservative form: L1 of density falls at the 1D rate", "[multid][conservative]") {

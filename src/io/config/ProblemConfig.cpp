@@ -435,13 +435,10 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
       "evaluations, errors change, docs/performance.md). Ignored elsewhere.");
   if (p.time.pair_step == "hancock" && p.scheme.form == "conservative" && dim > 1 && p.time.integrator == "native") {
     // Unlimited Beam-Warming slopes under the one-stage step grew without bound on the 2D sound
-    // wave (h = 0.0125: L1(P) 1.3e-4 for an amplitude of 1e-6); kernel volumes follow the
-    // positions, which the predictor does not move with the faces' motion.
+    // wave (h = 0.0125: L1(P) 1.3e-4 for an amplitude of 1e-6).
     tim.require(p.scheme.method != "beam_warming", "pair_step",
                 "\"hancock\" needs limited slopes (scheme.method = \"beam_warming_limited\" or \"upwind\"): with "
                 "unlimited Beam-Warming slopes the one-stage step is unstable");
-    tim.require(p.scheme.volume_update != "kernel", "pair_step",
-                "\"hancock\" does not take kernel volumes (scheme.volume_update = \"kernel\"): use \"ssp_rk2\"");
   }
   tim.require(p.time.cfl > 0 && p.time.cfl <= 1.0, "cfl", fmt::format("must be in (0, 1], got {}", p.time.cfl));
   p.time.dt = tim.optional_number("dt", "Fixed time step (overrides cfl; must itself be stable).");
