@@ -326,13 +326,11 @@ class Faces {
     w.problem.right = {r.V, -r.u, r.P};
   }
 
-  // The faces of i with its higher partners (mirrors included), each computed once for both
-  // sides and stored without what the area vector gives (area and normal). The row's faces go
-  // through face()'s stages a chunk at a time: the slopes of all of them (characteristic_slopes),
-  // then all Riemann problems (lagrangian_riemann_batch), so that the divisions of different
-  // faces overlap; the same bits as face() face by face.
-  void lower_faces(std::size_t i, ConservativeOrder q) {
-    constexpr int kChunk = 16;
+  // Faces on their way through face()'s stages a chunk at a time: the slopes of all of them
+  // (characteristic_slopes), then all Riemann problems (lagrangian_riemann_batch), so that the
+  // divisions of different faces overlap; the same bits as face() face by face.
+  struct FaceBatch {
+    static constexpr int kChunk = 16;
     FaceWork work[kChunk];
     Index ids[kChunk];
     SlopeProblem slope_problems[2 * kChunk];
@@ -340,22 +338,46 @@ class Faces {
     RiemannProblem problems[kChunk];
     FaceFlux fluxes[kChunk];
     int count = 0, slope_count = 0;
-    auto flush = [&]() {
-      characteristic_slopes(std::span<const SlopeProblem>(slope_problems, slope_count), q, o_.limiter,
-                            std::span<std::array<double, 3>>(slopes, slope_count));
-      int next = 0;
-      for (int k = 0; k < count; ++k) {
-        if (work[k].reconstructed) {
-          finish(work[k], &slopes[next]);
-          next += 2;
-        }
-        problems[k] = work[k].problem;
-      }
-      lagrangian_riemann_batch(std::span<const RiemannProblem>(problems, count), std::span<FaceFlux>(fluxes, count));
-      for (int k = 0; k < count; ++k) s_.faces[ids[k]].flux = fluxes[k];
-      count = slope_count = 0;
-    };
+  };
+
+  // The face (lo, hi) of stored face `id` into the batch (face_work's geometry and shear stored
+  // now, its flux when the batch is flushed); a pair without a face gets a zero area vector.
+  void add_face(FaceBatch& b, std::size_t lo, const Site& a, std::size_t hi, Index id, ConservativeOrder q,
+                const double* known_weight, const Vec<D>* given_area = nullptr) {
     Face f;
+    if (!face_work(lo, a, hi, q, f, b.work[b.count], &b.slope_problems[b.slope_count], known_weight, given_area)) {
+      s_.faces[id].A.setZero();
+      return;
+    }
+    s_.faces[id].A = f.A;
+    if (!s_.shears.empty()) s_.shears[id] = {f.shear, f.work};
+    if (b.work[b.count].reconstructed) b.slope_count += 2;
+    b.ids[b.count++] = id;
+    if (b.count == FaceBatch::kChunk) flush(b, q);
+  }
+
+  void flush(FaceBatch& b, ConservativeOrder q) {
+    if (b.count == 0) return;
+    characteristic_slopes(std::span<const SlopeProblem>(b.slope_problems, b.slope_count), q, o_.limiter,
+                          std::span<std::array<double, 3>>(b.slopes, b.slope_count));
+    int next = 0;
+    for (int k = 0; k < b.count; ++k) {
+      if (b.work[k].reconstructed) {
+        finish(b.work[k], &b.slopes[next]);
+        next += 2;
+      }
+      b.problems[k] = b.work[k].problem;
+    }
+    lagrangian_riemann_batch(std::span<const RiemannProblem>(b.problems, b.count),
+                             std::span<FaceFlux>(b.fluxes, b.count));
+    for (int k = 0; k < b.count; ++k) s_.faces[b.ids[k]].flux = b.fluxes[k];
+    b.count = b.slope_count = 0;
+  }
+
+  // The faces of i with its higher partners (mirrors included), each computed once for both
+  // sides and stored without what the area vector gives (area and normal).
+  void lower_faces(std::size_t i, ConservativeOrder q) {
+    FaceBatch batch;
     const Site a = site(i);
     for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
       const std::size_t j = static_cast<std::size_t>(s_.pairs.indices[k]);
@@ -366,17 +388,9 @@ class Faces {
         s_.faces[id].A = area_of(a, b, i, j, box_.displacement(a.x, b.x), s_.weights[k]);
         continue;
       }
-      if (!face_work(i, a, j, q, f, work[count], &slope_problems[slope_count], &s_.weights[k])) {
-        s_.faces[id].A.setZero();
-        continue;
-      }
-      s_.faces[id].A = f.A;
-      if (!s_.shears.empty()) s_.shears[id] = {f.shear, f.work};
-      if (work[count].reconstructed) slope_count += 2;
-      ids[count++] = id;
-      if (count == kChunk) flush();
+      add_face(batch, i, a, j, id, q, &s_.weights[k]);
     }
-    if (count > 0) flush();
+    flush(batch, q);
   }
 
   // Surface closure (PairwiseOptions::surface_closure): the faces of the band, the particles one
@@ -481,19 +495,16 @@ class Faces {
     for (std::int64_t ii = 0; ii < static_cast<std::int64_t>(n); ++ii) {
       const std::size_t i = static_cast<std::size_t>(ii);
       if (!in_closure(static_cast<Index>(i))) continue;
-      Face f;
+      FaceBatch batch;
+      const Site a = site(i);
       for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
         const Index j = s_.pairs.indices[k];
         const Index id = s_.face_of[k];
         if (static_cast<std::size_t>(j) < i || id < 0 || !closed_pair(i, static_cast<std::size_t>(j))) continue;
         const Vec<D> A = s_.faces[id].A + s_.weights[k] * (g_of(j) - g_of(static_cast<Index>(i)));
-        if (!face(i, static_cast<std::size_t>(j), q, f, &s_.weights[k], &A)) {
-          s_.faces[id].A.setZero();
-          continue;
-        }
-        s_.faces[id] = {f.A, f.flux};
-        if (!s_.shears.empty()) s_.shears[id] = {f.shear, f.work};
+        add_face(batch, i, a, static_cast<std::size_t>(j), id, q, &s_.weights[k], &A);
       }
+      flush(batch, q);
     }
   }
 
