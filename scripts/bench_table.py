@@ -54,26 +54,21 @@ def main():
         v = get(now, case)
         rows.append((label + " (updates/s)", fmt(get(before, case)), fmt(v), f">= {target:.0e}",
                      "-" if v is None else ("yes" if v >= target else f"{v / target:.0%}")))
-    sod = now.get(("sod_2d_full", 1))
-    if sod:
-        b = before.get(("sod_2d_full", 1))
-        rows.append(("2D Sod 16,000 unknowns, whole run (s, one thread)",
-                     fmt(b["cpu_seconds"] if b else None), f"{sod['cpu_seconds']:.3g} ({sod['steps']} steps)",
-                     "<= 15", "yes" if sod["cpu_seconds"] <= 15 else f"{15 / sod['cpu_seconds']:.0%}"))
-    # The opt-in fast paths (time.pair_step = "hancock", time.pair_cfl = "spacing"): their own rows,
-    # beside the defaults above; their answers differ (docs/performance.md).
+    for case, label in [("sod_2d_full", "2D Sod 16,000 unknowns, whole run (s, one thread)"),
+                        ("sod_2d_full_hancock", "2D Sod 16,000 unknowns, hancock + pair_cfl spacing (s, opt-in)")]:
+        sod = now.get((case, 1))
+        if sod:
+            b = before.get((case, 1))
+            rows.append((label, fmt(b["cpu_seconds"] if b else None), f"{sod['cpu_seconds']:.3g} ({sod['steps']} steps)",
+                         "<= 15", "yes" if sod["cpu_seconds"] <= 15 else f"{15 / sod['cpu_seconds']:.0%}"))
+    # The opt-in fast paths (time.pair_step = "hancock", time.pair_cfl = "spacing") get their own
+    # rows beside the defaults; their answers differ (docs/performance.md).
     for case, label, target in [("disk_2d_flux_hancock", "2D disk, flux form, time.pair_step = hancock", 5e5),
                                 ("ball_3d_flux_hancock", "3D ball, flux form, time.pair_step = hancock", 1e5)]:
         v = get(now, case)
         if v is not None:
             rows.append((label + " (updates/s, opt-in)", fmt(get(before, case)), fmt(v), f">= {target:.0e}",
                          "yes" if v >= target else f"{v / target:.0%}"))
-    fast = now.get(("sod_2d_full_hancock", 1))
-    if fast:
-        b = before.get(("sod_2d_full_hancock", 1))
-        rows.append(("2D Sod 16,000 unknowns, hancock + pair_cfl spacing (s, opt-in)",
-                     fmt(b["cpu_seconds"] if b else None), f"{fast['cpu_seconds']:.3g} ({fast['steps']} steps)",
-                     "<= 15", "yes" if fast["cpu_seconds"] <= 15 else f"{15 / fast['cpu_seconds']:.0%}"))
     for case, target in MEMORY_TARGETS.items():
         v = get(now, case, key="net_kib_per_particle")
         rows.append((f"peak memory net of lpm's footprint, {case} (KiB/particle)",

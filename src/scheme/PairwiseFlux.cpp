@@ -596,9 +596,6 @@ class Faces {
   PairwiseScratch<D>& s_;
 };
 
-// One forward-Euler stage from the start state (V0, u0, P0) with the rates in s; with
-// `average` the result is averaged with the step's start in the conserved variables (the
-// second SSP-RK2 stage). Returns the number of invalid particles (left as computed).
 // Particles whose update is still invalid keep the stage's start state (V1, u1, P1).
 template <int D>
 void keep_valid(Particles<D>& p, const std::vector<Eos>& materials, const PairwiseScratch<D>& s,
@@ -612,6 +609,9 @@ void keep_valid(Particles<D>& p, const std::vector<Eos>& materials, const Pairwi
   }
 }
 
+// One forward-Euler stage from the start state (V0, u0, P0) with the rates in s; with
+// `average` the result is averaged with the step's start in the conserved variables (the
+// second SSP-RK2 stage). Returns the number of invalid particles (left as computed).
 template <int D>
 std::int64_t apply(Particles<D>& p, const std::vector<Eos>& materials, const PairwiseScratch<D>& s, double dt,
                    bool average, bool kernel) {
@@ -919,36 +919,47 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
   // reflection): x0 + dt w0 for the first, x0 + dt (w0 + w1) / 2 for the second (SSP-RK2), w the
   // particles' motion at the stage's start. Kernel volumes need them (and the kernel sums there)
   // before the stage's update; otherwise they follow it.
+  // x0 + shift(i) for the particles (wrapped into the box) and the mirrors moved with their
+  // sources, x_mirror + R shift(source).
+  auto place = [&](auto&& shift, std::vector<Vec<D>>& x, std::vector<Vec<D>>& mirror_x) {
+    x.resize(n);
+    for (std::size_t i = 0; i < n; ++i) x[i] = box.wrap(s.x0[i] + shift(i));
+    mirror_x = mirrors.x;
+    for (std::size_t k = 0; k < mirrors.size(); ++k) mirror_x[k] += reflected<D>(mirrors, k, shift(mirrors.source[k]));
+  };
   auto move = [&](bool average) {
     if (!average) s.w0 = s.motion;
-    auto shift = [&](std::size_t i) -> Vec<D> {
-      return average ? Vec<D>(0.5 * dt * (s.w0[i] + s.motion[i])) : Vec<D>(dt * s.w0[i]);
-    };
-    s.x_new.resize(n);
-    for (std::size_t i = 0; i < n; ++i) s.x_new[i] = box.wrap(s.x0[i] + shift(i));
-    s.mirror_new = mirrors.x;
-    for (std::size_t k = 0; k < mirrors.size(); ++k) s.mirror_new[k] += reflected<D>(mirrors, k, shift(mirrors.source[k]));
+    place([&](std::size_t i) -> Vec<D> {
+            return average ? Vec<D>(0.5 * dt * (s.w0[i] + s.motion[i])) : Vec<D>(dt * s.w0[i]);
+          },
+          s.x_new, s.mirror_new);
     if (kernel) pairwise_kernel_sums<D>(box, o.support, mirrors, s, s.x_new, s.mirror_new, s.omega);
   };
 
-  // One stage from the current state of p; a stage with invalid particles is redone at first
-  // order, and particles still invalid keep the stage's start state.
-  auto stage = [&](bool average) {
-    s.u1 = p.u;
-    s.V1 = p.V;
-    s.P1 = p.P;
-    pairwise_rates<D>(p, materials, box, boundary, mirrors, o, o.order, s);
-    if (kernel) move(average);
-    std::int64_t invalid = apply(p, materials, s, dt, average, kernel);
+  // An update that left `invalid` particles invalid is redone at first order from the stage's
+  // start (V1, u1, P1), with `remove`: after moving with the first-order rates' motion (the
+  // Hancock step, whose positions follow its rates); particles still invalid keep that start.
+  auto lower_invalid = [&](std::int64_t invalid, bool average, bool remove) {
     if (invalid > 0 && o.order != ConservativeOrder::First) {
       counters.lowered_to_first_order += invalid;
       p.u = s.u1;
       p.V = s.V1;
       p.P = s.P1;
       pairwise_rates<D>(p, materials, box, boundary, mirrors, o, ConservativeOrder::First, s);
+      if (remove) move(average);
       invalid = apply(p, materials, s, dt, average, kernel);
     }
     if (invalid > 0) keep_valid(p, materials, s, counters);
+  };
+
+  // One stage from the current state of p.
+  auto stage = [&](bool average) {
+    s.u1 = p.u;
+    s.V1 = p.V;
+    s.P1 = p.P;
+    pairwise_rates<D>(p, materials, box, boundary, mirrors, o, o.order, s);
+    if (kernel) move(average);
+    lower_invalid(apply(p, materials, s, dt, average, kernel), average, false);
   };
 
   if (o.step == PairStep::Hancock && o.order != ConservativeOrder::First) {
@@ -962,9 +973,7 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     s.V1 = p.V;
     s.P1 = p.P;
     Faces<D>(p, materials, box, boundary, mirrors, o, s).predict(0.5 * dt);
-    for (std::size_t i = 0; i < n; ++i) p.x[i] = box.wrap(s.x0[i] + 0.5 * dt * s.u0[i]);
-    for (std::size_t k = 0; k < mirrors.size(); ++k)
-      s.mirror_x[k] = mirrors.x[k] + reflected<D>(mirrors, k, Vec<D>(0.5 * dt * s.u0[mirrors.source[k]]));
+    place([&](std::size_t i) -> Vec<D> { return Vec<D>(0.5 * dt * s.u0[i]); }, p.x, s.mirror_x);
     if (kernel) {
       pairwise_kernel_sums<D>(box, o.support, mirrors, s, p.x, s.mirror_x, s.omega);
       for (std::size_t i = 0; i < n; ++i) s.V_half[i] = s.kernel_scale[i] / (p.m[i] * s.omega[i]);
@@ -979,17 +988,7 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     p.P = s.P1;
     s.mirror_x = mirrors.x;
     move(false);
-    std::int64_t invalid = apply(p, materials, s, dt, false, kernel);
-    if (invalid > 0) {
-      counters.lowered_to_first_order += invalid;
-      p.u = s.u1;
-      p.V = s.V1;
-      p.P = s.P1;
-      pairwise_rates<D>(p, materials, box, boundary, mirrors, o, ConservativeOrder::First, s);
-      move(false);
-      invalid = apply(p, materials, s, dt, false, kernel);
-    }
-    if (invalid > 0) keep_valid(p, materials, s, counters);
+    lower_invalid(apply(p, materials, s, dt, false, kernel), false, true);
     p.x = s.x_new;
     release_faces(s);
     return counters;
