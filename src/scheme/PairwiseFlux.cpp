@@ -714,9 +714,12 @@ void pairwise_images(const Particles<D>& p, const Box<D>& box, const BoundaryKin
 namespace {
 
 // Whether the lists of s (searched at s.x_ref within s.rho) hold every pair within the radii r at
-// x: a pair (i, j) within max(r_i, r_j) = r_a now was within r_a + |dx_i| + |dx_j| at x_ref, so it
-// is listed when r_a + |dx_a| + max |dx| <= rho_a for every a (a margin of 1e-9 for the rounding
-// of the distances).
+// x. With dx = x - x_ref, a pair (i, j) within max(r_i, r_j) = r_a now was within
+// r_a + |dx_i - dx_j| at x_ref, so it is listed when r_a + b_a <= rho_a for every a, where b_a
+// bounds |dx_a - dx_j| over all j: the smaller of |dx_a| + max |dx| and the distance from dx_a to
+// the farthest corner of the displacements' bounding box. The second is what lets a region that
+// moves as one (Sod's post-shock gas) keep its lists: only relative motion counts. A margin of
+// 1e-9 covers the rounding of the distances.
 template <int D>
 bool lists_hold(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const double> r, const Box<D>& box,
                 const BoundaryKinds<D>& boundary) {
@@ -725,20 +728,32 @@ bool lists_hold(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const dou
   const std::int64_t count = static_cast<std::int64_t>(n);
   s.moved.resize(n);
   double largest = 0.0;
+  double lo[D], hi[D];
+  for (int k = 0; k < D; ++k) lo[k] = hi[k] = 0.0;
   bool inside = true;
-#pragma omp parallel for reduction(max : largest) reduction(&& : inside) schedule(static) if (count >= kMinParallelParticles)
+#pragma omp parallel for reduction(max : largest, hi[:D]) reduction(min : lo[:D]) reduction(&& : inside) \
+    schedule(static) if (count >= kMinParallelParticles)
   for (std::int64_t i = 0; i < count; ++i) {
-    s.moved[i] = box.displacement(s.x_ref[i], x[i]).norm();
-    largest = std::max(largest, s.moved[i]);
-    for (int k = 0; k < D; ++k)
+    s.moved[i] = box.displacement(s.x_ref[i], x[i]);
+    largest = std::max(largest, s.moved[i].norm());
+    for (int k = 0; k < D; ++k) {
+      lo[k] = std::min(lo[k], s.moved[i][k]);
+      hi[k] = std::max(hi[k], s.moved[i][k]);
       if ((boundary[k][0] == BoundaryKind::Wall && x[i][k] < box.lo[k]) ||
           (boundary[k][1] == BoundaryKind::Wall && x[i][k] > box.hi[k]))
         inside = false;
+    }
   }
   if (!inside) return false;
   bool hold = true;
 #pragma omp parallel for reduction(&& : hold) schedule(static) if (count >= kMinParallelParticles)
-  for (std::int64_t i = 0; i < count; ++i) hold = hold && (r[i] + s.moved[i] + largest) * (1.0 + 1e-9) <= s.rho[i];
+  for (std::int64_t i = 0; i < count; ++i) {
+    const Vec<D>& d = s.moved[i];
+    Vec<D> corner;
+    for (int k = 0; k < D; ++k) corner[k] = std::max(d[k] - lo[k], hi[k] - d[k]);
+    const double bound = std::min(d.norm() + largest, corner.norm());
+    hold = hold && (r[i] + bound) * (1.0 + 1e-9) <= s.rho[i];
+  }
   return hold;
 }
 

@@ -245,7 +245,7 @@ struct PairSearch {
   NeighborList reach;         // particle pairs within max(rho_i, rho_j) at x_ref (rows by index)
   std::vector<Vec<D>> x_ref;
   std::vector<double> rho;
-  std::vector<double> moved;  // |x - x_ref| of each particle
+  std::vector<Vec<D>> moved;  // x - x_ref of each particle
   std::vector<Vec<D>> wrapped;                 // sources wrapped into the box, as the tree holds them
   std::vector<Index> mirrors_first, mirrors_of;  // the mirrors of each particle, ascending
   RowBuildScratch rows;
