@@ -713,48 +713,71 @@ void pairwise_images(const Particles<D>& p, const Box<D>& box, const BoundaryKin
 
 namespace {
 
+// Into bound, for each particle a, a bound on |dx_a - dx_j| over every particle j, where
+// dx = to - from (into dx): the smaller of |dx_a| + max |dx| and the distance from dx_a to the
+// farthest corner of the displacements' bounding box. The second is what lets a region that moves
+// as one (Sod's post-shock gas) keep its lists: only relative motion counts.
+template <int D>
+void relative_motion(std::span<const Vec<D>> from, std::span<const Vec<D>> to, const Box<D>& box,
+                     std::vector<Vec<D>>& dx, std::vector<double>& bound) {
+  const std::int64_t count = static_cast<std::int64_t>(to.size());
+  dx.resize(to.size());
+  bound.resize(to.size());
+  double largest = 0.0;
+  double lo[D], hi[D];
+  for (int k = 0; k < D; ++k) lo[k] = hi[k] = 0.0;
+#pragma omp parallel for reduction(max : largest, hi[:D]) reduction(min : lo[:D]) schedule(static) \
+    if (count >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < count; ++i) {
+    dx[i] = box.displacement(from[i], to[i]);
+    largest = std::max(largest, dx[i].norm());
+    for (int k = 0; k < D; ++k) {
+      lo[k] = std::min(lo[k], dx[i][k]);
+      hi[k] = std::max(hi[k], dx[i][k]);
+    }
+  }
+#pragma omp parallel for schedule(static) if (count >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < count; ++i) {
+    Vec<D> corner;
+    for (int k = 0; k < D; ++k) corner[k] = std::max(dx[i][k] - lo[k], hi[k] - dx[i][k]);
+    bound[i] = std::min(dx[i].norm() + largest, corner.norm());
+  }
+}
+
 // Whether the lists of s (searched at s.x_ref within s.rho) hold every pair within the radii r at
-// x. With dx = x - x_ref, a pair (i, j) within max(r_i, r_j) = r_a now was within
-// r_a + |dx_i - dx_j| at x_ref, so it is listed when r_a + b_a <= rho_a for every a, where b_a
-// bounds |dx_a - dx_j| over all j: the smaller of |dx_a| + max |dx| and the distance from dx_a to
-// the farthest corner of the displacements' bounding box. The second is what lets a region that
-// moves as one (Sod's post-shock gas) keep its lists: only relative motion counts. A margin of
-// 1e-9 covers the rounding of the distances.
+// x: a pair (i, j) within max(r_i, r_j) = r_a now was within r_a + |dx_i - dx_j| at x_ref, so it
+// is listed when r_a + b_a <= rho_a for every a, b from relative_motion (a margin of 1e-9 for the
+// rounding of the distances).
 template <int D>
 bool lists_hold(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const double> r, const Box<D>& box,
                 const BoundaryKinds<D>& boundary) {
   const std::size_t n = x.size();
   if (s.x_ref.size() != n || s.rho.size() != n || s.reach.size() != n) return false;
-  const std::int64_t count = static_cast<std::int64_t>(n);
-  s.moved.resize(n);
-  double largest = 0.0;
-  double lo[D], hi[D];
-  for (int k = 0; k < D; ++k) lo[k] = hi[k] = 0.0;
-  bool inside = true;
-#pragma omp parallel for reduction(max : largest, hi[:D]) reduction(min : lo[:D]) reduction(&& : inside) \
-    schedule(static) if (count >= kMinParallelParticles)
-  for (std::int64_t i = 0; i < count; ++i) {
-    s.moved[i] = box.displacement(s.x_ref[i], x[i]);
-    largest = std::max(largest, s.moved[i].norm());
-    for (int k = 0; k < D; ++k) {
-      lo[k] = std::min(lo[k], s.moved[i][k]);
-      hi[k] = std::max(hi[k], s.moved[i][k]);
-      if ((boundary[k][0] == BoundaryKind::Wall && x[i][k] < box.lo[k]) ||
-          (boundary[k][1] == BoundaryKind::Wall && x[i][k] > box.hi[k]))
-        inside = false;
-    }
-  }
-  if (!inside) return false;
-  bool hold = true;
-#pragma omp parallel for reduction(&& : hold) schedule(static) if (count >= kMinParallelParticles)
-  for (std::int64_t i = 0; i < count; ++i) {
-    const Vec<D>& d = s.moved[i];
-    Vec<D> corner;
-    for (int k = 0; k < D; ++k) corner[k] = std::max(d[k] - lo[k], hi[k] - d[k]);
-    const double bound = std::min(d.norm() + largest, corner.norm());
-    hold = hold && (r[i] + bound) * (1.0 + 1e-9) <= s.rho[i];
-  }
-  return hold;
+  for (const Vec<D>& xi : x)
+    for (int k = 0; k < D; ++k)
+      if ((boundary[k][0] == BoundaryKind::Wall && xi[k] < box.lo[k]) ||
+          (boundary[k][1] == BoundaryKind::Wall && xi[k] > box.hi[k]))
+        return false;
+  relative_motion<D>(s.x_ref, x, box, s.moved, s.bound);
+  for (std::size_t i = 0; i < n; ++i)
+    if (!((r[i] + s.bound[i]) * (1.0 + 1e-9) <= s.rho[i])) return false;
+  return true;
+}
+
+// Whether a list searched now with the skin would be reused if the particles kept the relative
+// motion and the radii their growth of the last step (from s.x_last and s.r_last, those of the
+// last call): k (b_i + max(0, r_i - r_last_i)) <= skin r_i for every i, k = D - 1 reuses. The
+// skin makes the search and the lists (1 + skin)^D times larger: in 2D one reuse pays for that
+// (Sod 2D under the Hancock step), in 3D it takes two, and a skin that cannot pay (the vacuum
+// ball's spacings grow every step, faster than the last step says while it accelerates from
+// rest) is not used.
+template <int D>
+bool skin_pays(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const double> r, const Box<D>& box) {
+  if (s.x_last.size() != x.size() || s.r_last.size() != x.size()) return false;
+  relative_motion<D>(s.x_last, x, box, s.moved, s.bound);
+  for (std::size_t i = 0; i < x.size(); ++i)
+    if (!((D - 1) * (s.bound[i] + std::max(0.0, r[i] - s.r_last[i])) <= s.skin * r[i])) return false;
+  return true;
 }
 
 }  // namespace
@@ -766,14 +789,20 @@ void pairwise_candidates(std::span<const Vec<D>> sources, std::size_t n, const B
   std::vector<double>& r = s.radii;
   r.resize(sources.size());
   for (std::size_t i = 0; i < sources.size(); ++i) r[i] = std::min(radius, support * h[i < n ? i : mirrors.source[i - n]]);
-  if (!(s.skin > 0.0)) {
-    s.search.find_pairs(sources, n, r, box, candidates);
-    ++s.searches;
-    return;
-  }
   const std::span<const Vec<D>> x = sources.first(n);
   const std::span<const double> r_particles(r.data(), n);
-  if (lists_hold<D>(s, x, r_particles, box, boundary)) {
+  const bool reuse = s.skin > 0.0 && lists_hold<D>(s, x, r_particles, box, boundary);
+  if (!reuse && !(s.skin > 0.0 && skin_pays<D>(s, x, r_particles, box))) {
+    s.search.find_pairs(sources, n, r, box, candidates);
+    ++s.searches;
+    s.x_ref.clear();
+    s.x_last.assign(x.begin(), x.end());
+    s.r_last.assign(r_particles.begin(), r_particles.end());
+    return;
+  }
+  s.x_last.assign(x.begin(), x.end());
+  s.r_last.assign(r_particles.begin(), r_particles.end());
+  if (reuse) {
     ++s.reuses;
   } else {
     const double cap = box.largest_search_radius();

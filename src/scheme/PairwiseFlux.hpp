@@ -232,9 +232,11 @@ void pairwise_images(const Particles<D>& p, const Box<D>& box, const BoundaryKin
 // within rho_i = (1 + f) r_i (r_i the radius below, rho capped at the box's largest search
 // radius), at positions x_ref, and filtered at each step by the same tests as the search, so
 // the candidates are the same bits as a new search. They are searched again when a pair may
-// have come within reach that was not listed: when r_i + |x_i - x_ref_i| + max_k |x_k - x_ref_k| >
-// rho_i for some i (margin 1e-9), when the particle count changes, or when a particle lies beyond
-// a wall.
+// have come within reach that was not listed: when r_i + b_i > rho_i for some i, b_i a bound on
+// i's displacement since x_ref relative to every other particle's (margin 1e-9), when the
+// particle count changes, or when a particle lies beyond a wall. A search uses the skin only
+// where the last step's relative motion says the lists would be reused at least once; otherwise
+// (and at the first step) it searches within r_i alone, as with f = 0.
 // Mirrors are not kept: a mirror of s near i is listed when s is (across a wall
 // |x_i - R x_s| >= |x_i - x_s|, per axis), so each step's mirrors are found through the lists.
 template <int D>
@@ -245,7 +247,10 @@ struct PairSearch {
   NeighborList reach;         // particle pairs within max(rho_i, rho_j) at x_ref (rows by index)
   std::vector<Vec<D>> x_ref;
   std::vector<double> rho;
-  std::vector<Vec<D>> moved;  // x - x_ref of each particle
+  std::vector<Vec<D>> x_last;  // the particles' positions and radii at the last call
+  std::vector<double> r_last;
+  std::vector<Vec<D>> moved;   // relative_motion's scratch: displacements and their bounds
+  std::vector<double> bound;
   std::vector<Vec<D>> wrapped;                 // sources wrapped into the box, as the tree holds them
   std::vector<Index> mirrors_first, mirrors_of;  // the mirrors of each particle, ascending
   RowBuildScratch rows;

@@ -403,14 +403,12 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   sch.require(p.scheme.shear_dissipation >= 0.0 && p.scheme.shear_dissipation <= 2.0, "shear_dissipation",
               "must be in [0, 2]");
   conservative_multid(p.scheme.shear_dissipation > 0.0, "shear_dissipation", "a nonzero value");
-  // 3D: off by default. The lists hold (1 + skin)^3 times the pairs, and the vacuum ball, whose
-  // spacings grow every step, searched again at almost every step: at skin 0.2 its flux-form run
-  // (h = 0.035) took 800 MB against 578 MB and 13.1 s against 11.5 s.
   p.scheme.neighbor_skin = sch.number(
-      "neighbor_skin", dim == 3 ? 0.0 : 0.2,
+      "neighbor_skin", 0.2,
       "Conservative form, 2D/3D: the candidate lists are searched within (1 + skin) times each particle's radius "
       "and reused, filtered exactly, until a particle may have moved into reach (the same candidates as a search "
-      "every step; 0: search every step).");
+      "every step). The skin is used only where the last step's motion says the lists would be reused (once in "
+      "2D, twice in 3D); 0: search every step.");
   sch.require(p.scheme.neighbor_skin >= 0.0 && p.scheme.neighbor_skin <= 2.0, "neighbor_skin", "must be in [0, 2]");
   p.scheme.surface_closure = sch.boolean(
       "surface_closure", false,
