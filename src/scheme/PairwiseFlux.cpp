@@ -725,7 +725,10 @@ void relative_motion(std::span<const Vec<D>> from, std::span<const Vec<D>> to, c
   bound.resize(to.size());
   double largest = 0.0;
   double lo[D], hi[D];
-  for (int k = 0; k < D; ++k) lo[k] = hi[k] = 0.0;
+  for (int k = 0; k < D; ++k) {
+    lo[k] = std::numeric_limits<double>::infinity();
+    hi[k] = -lo[k];
+  }
 #pragma omp parallel for reduction(max : largest, hi[:D]) reduction(min : lo[:D]) schedule(static) \
     if (count >= kMinParallelParticles)
   for (std::int64_t i = 0; i < count; ++i) {

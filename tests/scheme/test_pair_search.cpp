@@ -107,3 +107,65 @@ TEMPLATE_TEST_CASE_SIG("reused pair lists are the lists of a new search at every
   CHECK(reused.searches == searches + 1);
   CHECK(first_difference(got, want) == "");
 }
+
+TEMPLATE_TEST_CASE_SIG("pair lists: only relative motion uses up the skin, and a skin that cannot pay is not used",
+                       "[pairwise]", ((int D), D), 2, 3) {
+  std::mt19937_64 rng(5);
+  const double h0 = D == 2 ? 1.0 / 24 : 1.0 / 10, support = 2.6;
+  Particles<D> p = jittered<D>(h0, rng);
+  Box<D> box;
+  BoundaryKinds<D> boundary;
+  for (int k = 0; k < D; ++k) {
+    box.lo[k] = 0.0;
+    box.hi[k] = 1.0;
+    box.periodic[k] = true;
+    boundary[k] = {BoundaryKind::Periodic, BoundaryKind::Periodic};
+  }
+  BoundaryImages<D> mirrors;
+  std::vector<Vec<D>> sources;
+  std::vector<double> h(p.size());
+  NeighborList want, got;
+  auto step_lists = [&](PairSearch<D>& fresh, PairSearch<D>& reused) {
+    double h_max = 0.0;
+    for (std::size_t i = 0; i < p.size(); ++i) {
+      h[i] = std::pow(p.m[i] * p.V[i], 1.0 / D);
+      h_max = std::max(h_max, h[i]);
+    }
+    const double radius = std::min(support * h_max, box.largest_search_radius());
+    source_positions<D>(p.x, mirrors, sources);
+    pairwise_candidates<D>(sources, p.size(), mirrors, h, support, radius, box, boundary, fresh, want);
+    pairwise_candidates<D>(sources, p.size(), mirrors, h, support, radius, box, boundary, reused, got);
+    REQUIRE(first_difference(got, want) == "");
+  };
+  SECTION("a block moving as one, 0.7 h0 per step (the absolute bound would search every step)") {
+    PairSearch<D> fresh, reused;
+    reused.skin = 0.2;
+    std::uniform_real_distribution<double> wobble(-1.0, 1.0);
+    Vec<D> v = Vec<D>::Zero();
+    v[0] = 0.7 * h0;
+    v[D - 1] = 0.3 * h0;
+    for (int step = 0; step < 30; ++step) {
+      step_lists(fresh, reused);
+      for (std::size_t i = 0; i < p.size(); ++i) {
+        p.x[i] += v;
+        p.x[i][0] += 1e-3 * h0 * wobble(rng);  // a little relative motion
+        p.x[i] = box.wrap(p.x[i]);
+      }
+    }
+    // The first search has no motion to judge by and is searched within the radii alone.
+    CHECK(reused.searches == 2);
+    CHECK(reused.reuses == 28);
+  }
+  SECTION("spacings that grow 30 % per step: no skin, as at skin 0") {
+    PairSearch<D> fresh, reused;
+    reused.skin = 0.2;
+    for (int step = 0; step < 3; ++step) {
+      step_lists(fresh, reused);
+      for (std::size_t i = 0; i < p.size(); ++i) p.V[i] *= std::pow(1.3, D);
+      // Every list is searched anew and within the radii alone (nothing kept for reuse).
+      CHECK(reused.x_ref.empty());
+    }
+    CHECK(reused.searches == 3);
+    CHECK(reused.reuses == 0);
+  }
+}
