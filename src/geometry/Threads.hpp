@@ -29,6 +29,14 @@ inline int thread_index() {
 #endif
 }
 
+// A thread's own scratch on its own cache lines, for vectors indexed by thread: elements that
+// share a line are written by two threads at once (a push_back writes its vector's end pointer),
+// which made the pair lists' row loops as slow on two threads as on one.
+template <class T>
+struct alignas(64) PerThread {
+  T value;
+};
+
 // Threads a parallel region started here would get.
 inline int max_threads() {
 #ifdef _OPENMP

@@ -23,7 +23,7 @@ struct NeighborList {
 
 // Storage of fill_rows, reused between calls.
 struct RowBuildScratch {
-  std::vector<std::vector<Index>> indices;  // one per thread: its rows, back to back
+  std::vector<PerThread<std::vector<Index>>> indices;  // one per thread: its rows, back to back
   std::vector<Index> start, count;          // per row: where in its thread's indices, how many
 };
 
@@ -48,7 +48,7 @@ void fill_rows(std::size_t n, std::span<const Index> visit, int threads, Row&& r
   {
     const int t = thread_index();
     const auto [first, last] = part_range(n, t, thread_count());
-    std::vector<Index>& out = s.indices[t];
+    std::vector<Index>& out = s.indices[t].value;
     out.clear();
     for (std::size_t k = first; k < last; ++k) {
       const std::size_t i = visit.empty() ? k : static_cast<std::size_t>(visit[k]);

@@ -65,7 +65,7 @@ class NeighborSearch {
   void gather_in_cell_order(QueryInto&& query_into, NeighborList& list);
 
   // One per thread: the query buffers of the rows it computes.
-  struct Part {
+  struct alignas(64) Part {  // on its own cache lines (PerThread in Threads.hpp)
     std::vector<Neighbor> found;
     std::vector<std::pair<std::uint32_t, double>> scratch;
   };

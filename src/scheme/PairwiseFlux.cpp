@@ -773,10 +773,10 @@ bool lists_hold(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const dou
 // skin makes the search and the lists (1 + skin)^D times larger: in 2D one reuse pays for that
 // (Sod 2D under the Hancock step), in 3D it takes two, and a skin that cannot pay (the vacuum
 // ball's spacings grow every step, faster than the last step says while it accelerates from
-// rest) is not used.
+// rest) is not used. With no last step, 2D takes the skin (cheap there) and 3D does not.
 template <int D>
 bool skin_pays(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const double> r, const Box<D>& box) {
-  if (s.x_last.size() != x.size() || s.r_last.size() != x.size()) return false;
+  if (s.x_last.size() != x.size() || s.r_last.size() != x.size()) return D == 2;  // no motion yet to judge by
   relative_motion<D>(s.x_last, x, box, s.moved, s.bound);
   for (std::size_t i = 0; i < x.size(); ++i)
     if (!((D - 1) * (s.bound[i] + std::max(0.0, r[i] - s.r_last[i])) <= s.skin * r[i])) return false;

@@ -236,7 +236,7 @@ void pairwise_images(const Particles<D>& p, const Box<D>& box, const BoundaryKin
 // i's displacement since x_ref relative to every other particle's (margin 1e-9), when the
 // particle count changes, or when a particle lies beyond a wall. A search uses the skin only
 // where the last step's relative motion says the lists would be reused at least once; otherwise
-// (and at the first step) it searches within r_i alone, as with f = 0.
+// (and at the first step in 3D) it searches within r_i alone, as with f = 0.
 // Mirrors are not kept: a mirror of s near i is listed when s is (across a wall
 // |x_i - R x_s| >= |x_i - x_s|, per axis), so each step's mirrors are found through the lists.
 template <int D>

@@ -152,9 +152,9 @@ TEMPLATE_TEST_CASE_SIG("pair lists: only relative motion uses up the skin, and a
         p.x[i] = box.wrap(p.x[i]);
       }
     }
-    // The first search has no motion to judge by and is searched within the radii alone.
-    CHECK(reused.searches == 2);
-    CHECK(reused.reuses == 28);
+    // The first search has no motion to judge by: with the skin in 2D, within the radii alone in 3D.
+    CHECK(reused.searches == (D == 2 ? 1 : 2));
+    CHECK(reused.reuses == (D == 2 ? 29 : 28));
   }
   SECTION("spacings that grow 30 % per step: no skin, as at skin 0") {
     PairSearch<D> fresh, reused;
@@ -162,8 +162,9 @@ TEMPLATE_TEST_CASE_SIG("pair lists: only relative motion uses up the skin, and a
     for (int step = 0; step < 3; ++step) {
       step_lists(fresh, reused);
       for (std::size_t i = 0; i < p.size(); ++i) p.V[i] *= std::pow(1.3, D);
-      // Every list is searched anew and within the radii alone (nothing kept for reuse).
-      CHECK(reused.x_ref.empty());
+      // Every list is searched anew and, after the first (2D: with the skin), within the radii
+      // alone (nothing kept for reuse).
+      if (step > 0 || D == 3) CHECK(reused.x_ref.empty());
     }
     CHECK(reused.searches == 3);
     CHECK(reused.reuses == 0);

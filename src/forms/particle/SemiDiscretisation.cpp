@@ -218,7 +218,7 @@ void SemiDiscretisation<D>::update_geometry() {
   if (row_parts_.size() < static_cast<std::size_t>(threads)) row_parts_.resize(threads);
   fill_rows(n, {}, threads,
             [&](std::size_t i, int t, std::vector<Index>& out) {
-              std::vector<Neighbor>& row = row_parts_[t];
+              std::vector<Neighbor>& row = row_parts_[t].value;
               row.clear();
               for (const Index j : verlet_.of(i)) {
                 const double d2 = squared_distance(box_, x[i], x[j]);

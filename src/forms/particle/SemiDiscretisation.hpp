@@ -166,7 +166,7 @@ class SemiDiscretisation final : public Form<D> {
   NeighborList verlet_;        // fluid-fluid within r (1 + skin), at built_at_
   NeighborList image_pairs_;   // fluid-image within r, this evaluation
   NeighborList neighbors_;     // filtered, within r, sources = fluid then images
-  std::vector<std::vector<Neighbor>> row_parts_;  // one per thread: the row being filtered
+  std::vector<PerThread<std::vector<Neighbor>>> row_parts_;  // one per thread: the row being filtered
   RowBuildScratch rows_;
   // A build's sets, swapped into place (high_, curvature_, first_); set k always goes to the same
   // destination, so each keeps its own storage from build to build.
