@@ -8,7 +8,9 @@ build=${LPM_BUILD_DIR:-build}
 
 packages=(build-essential cmake pkg-config libsundials-dev libeigen3-dev libsuitesparse-dev libhdf5-dev zlib1g-dev
           catch2 libtomlplusplus-dev libcli11-dev libnanoflann-dev libfmt-dev libbenchmark-dev libxml2-utils
-          python3-numpy python3-h5py python3-matplotlib)
+          python3-numpy python3-h5py python3-matplotlib python3-meshio)
+# ParaView (pvpython) only for the optional `paraview` test label: LPM_WITH_PARAVIEW=1.
+[ "${LPM_WITH_PARAVIEW:-0}" = 1 ] && packages+=(paraview python3-paraview)
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")

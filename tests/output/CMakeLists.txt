@@ -27,3 +27,35 @@ if(_python_missing EQUAL 0)
 else()
   message(STATUS "lpm: ${LPM_SYSTEM_PYTHON} lacks numpy/h5py/matplotlib; skipping output_python_scripts")
 endif()
+
+# Real clients read the series (tests/output/test_readers.py): the samples above and an lpm run
+# whose particles move. meshio in the fast suite; ParaView's pvpython under the label `paraview`,
+# skipped with a message where it is absent (scripts/bootstrap.sh installs it with `paraview`).
+set(_run_series ${CMAKE_CURRENT_BINARY_DIR}/run_series)
+add_test(NAME output_run_series
+  COMMAND $<TARGET_FILE:lpm> run ${PROJECT_SOURCE_DIR}/problems/sod_2d.toml --output ${_run_series} --overwrite
+          --set particles.spacing=0.02 --set time.end_time=0.05 --set "output.times=[0.025, 0.05]"
+          --set output.progress_seconds=0)
+set_tests_properties(output_run_series PROPERTIES LABELS fast FIXTURES_SETUP output_run_series)
+set(_series ${_samples}/1d ${_samples}/2d ${_samples}/3d ${_run_series})
+execute_process(COMMAND ${LPM_SYSTEM_PYTHON} -c "import meshio, h5py"
+  RESULT_VARIABLE _meshio_missing OUTPUT_QUIET ERROR_QUIET)
+if(_meshio_missing EQUAL 0)
+  add_test(NAME output_meshio_reads_series
+    COMMAND ${LPM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_readers.py meshio ${_series})
+  set_tests_properties(output_meshio_reads_series PROPERTIES LABELS fast
+                       FIXTURES_REQUIRED "output_samples;output_run_series")
+else()
+  message(STATUS "lpm: ${LPM_SYSTEM_PYTHON} lacks meshio (python3-meshio); skipping output_meshio_reads_series")
+endif()
+find_program(LPM_PVPYTHON pvpython)
+if(LPM_PVPYTHON)
+  add_test(NAME output_paraview_reads_series
+    COMMAND ${LPM_PVPYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/test_readers.py paraview ${_series})
+else()
+  add_test(NAME output_paraview_reads_series
+    COMMAND ${CMAKE_COMMAND} -E echo "pvpython not found (Debian: paraview, python3-paraview): skipped")
+  set_tests_properties(output_paraview_reads_series PROPERTIES SKIP_REGULAR_EXPRESSION "skipped")
+endif()
+set_tests_properties(output_paraview_reads_series PROPERTIES LABELS paraview
+                     FIXTURES_REQUIRED "output_samples;output_run_series")

@@ -33,29 +33,34 @@ TEST_CASE("xdmf document for one snapshot is exactly as specified", "[output][xd
                                    {"id", "mass", "velocity", "material", "limiter_phi"}};
   CHECK(lpm::xdmf_document({record}) ==
         R"(<?xml version="1.0" encoding="utf-8"?>
-<Xdmf Version="2.0">
+<Xdmf Version="3.0">
   <Domain>
     <Grid Name="particles" GridType="Collection" CollectionType="Temporal">
       <Grid Name="snapshot_3" GridType="Uniform">
         <Time Value="0.25"/>
-        <Topology TopologyType="Polyvertex" Dimensions="7"/>
+        <Topology TopologyType="Polyvertex" NumberOfElements="7" NodesPerElement="1">
+          <DataItem Dimensions="7" DataType="Int" Precision="8" Format="HDF">snapshot_00003.h5:/topology/vertices</DataItem>
+        </Topology>
         <Geometry GeometryType="XYZ">
-          <DataItem Dimensions="7 3" NumberType="Float" Precision="8" Format="HDF">snapshot_00003.h5:/particles/position</DataItem>
+          <DataItem Dimensions="7 3" DataType="Float" Precision="8" Format="HDF">snapshot_00003.h5:/particles/position</DataItem>
         </Geometry>
+        <Attribute Name="position" AttributeType="Vector" Center="Node">
+          <DataItem Dimensions="7 3" DataType="Float" Precision="8" Format="HDF">snapshot_00003.h5:/particles/position</DataItem>
+        </Attribute>
         <Attribute Name="id" AttributeType="Scalar" Center="Node">
-          <DataItem Dimensions="7" NumberType="Int" Precision="8" Format="HDF">snapshot_00003.h5:/particles/id</DataItem>
+          <DataItem Dimensions="7" DataType="Int" Precision="8" Format="HDF">snapshot_00003.h5:/particles/id</DataItem>
         </Attribute>
         <Attribute Name="mass" AttributeType="Scalar" Center="Node">
-          <DataItem Dimensions="7" NumberType="Float" Precision="8" Format="HDF">snapshot_00003.h5:/particles/mass</DataItem>
+          <DataItem Dimensions="7" DataType="Float" Precision="8" Format="HDF">snapshot_00003.h5:/particles/mass</DataItem>
         </Attribute>
         <Attribute Name="velocity" AttributeType="Vector" Center="Node">
-          <DataItem Dimensions="7 3" NumberType="Float" Precision="8" Format="HDF">snapshot_00003.h5:/particles/velocity</DataItem>
+          <DataItem Dimensions="7 3" DataType="Float" Precision="8" Format="HDF">snapshot_00003.h5:/particles/velocity</DataItem>
         </Attribute>
         <Attribute Name="material" AttributeType="Scalar" Center="Node">
-          <DataItem Dimensions="7" NumberType="Int" Precision="4" Format="HDF">snapshot_00003.h5:/particles/material</DataItem>
+          <DataItem Dimensions="7" DataType="Int" Precision="4" Format="HDF">snapshot_00003.h5:/particles/material</DataItem>
         </Attribute>
         <Attribute Name="limiter_phi" AttributeType="Scalar" Center="Node">
-          <DataItem Dimensions="7" NumberType="Float" Precision="8" Format="HDF">snapshot_00003.h5:/particles/limiter_phi</DataItem>
+          <DataItem Dimensions="7" DataType="Float" Precision="8" Format="HDF">snapshot_00003.h5:/particles/limiter_phi</DataItem>
         </Attribute>
       </Grid>
     </Grid>
@@ -91,10 +96,12 @@ TEST_CASE("xdmf series lists every snapshot written, by relative path", "[output
   CHECK(xmf.find("<Time Value=\"0.10000000000000001\"/>") != std::string::npos);
   CHECK(xmf.find("<Time Value=\"0.30000000000000004\"/>") != std::string::npos);
   for (const char* name : {"snapshot_00000.h5", "snapshot_00001.h5", "snapshot_00002.h5"}) {
-    CHECK(occurrences(xmf, std::string(">") + name + ":/particles/") == 5);  // position, id, mass, velocity, pressure
+    // geometry, then the attributes position, id, mass, velocity, pressure
+    CHECK(occurrences(xmf, std::string(">") + name + ":/particles/") == 6);
+    CHECK(occurrences(xmf, std::string(">") + name + ":/topology/vertices<") == 1);
   }
-  CHECK(occurrences(xmf, "AttributeType=\"Vector\"") == 3);
-  CHECK(occurrences(xmf, "Dimensions=\"4 3\"") == 6);
+  CHECK(occurrences(xmf, "AttributeType=\"Vector\"") == 6);
+  CHECK(occurrences(xmf, "Dimensions=\"4 3\"") == 9);
   CHECK(xmf.find(dir.path().string()) == std::string::npos);
 }
 

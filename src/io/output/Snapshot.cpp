@@ -226,6 +226,13 @@ void write_particles(const SnapshotFileWriter& w, hid_t root, const SnapshotArra
     }
   }
   w.check(group.close(), "closing group particles");
+  // The XDMF series' Polyvertex topology (Xdmf.hpp): cell k is particle k. Readers of a
+  // particle set need no cells, but meshio's XDMF reader needs a connectivity array.
+  Handle topology = w.create_group(root, "topology");
+  std::vector<std::int64_t> vertices(a.count);
+  for (std::size_t k = 0; k < a.count; ++k) vertices[k] = static_cast<std::int64_t>(k);
+  w.array_dataset(topology.get(), "vertices", H5T_STD_I64LE, H5T_NATIVE_INT64, a.count, 1, vertices.data());
+  w.check(topology.close(), "closing group topology");
 }
 
 void write_appendix(const SnapshotFileWriter& w, hid_t root, const SnapshotAppendix& a) {

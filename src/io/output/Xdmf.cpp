@@ -25,42 +25,51 @@ std::string xml_escaped(const std::string& s) {
   return out;
 }
 
-std::string data_item(const SnapshotRecord& r, const std::string& dataset) {
-  const SnapshotFieldLayout layout = snapshot_field_layout(dataset);
-  const std::string dims = layout.components == 1
-                               ? fmt::format("{}", r.particle_count)
-                               : fmt::format("{} {}", r.particle_count, layout.components);
+std::string data_item(const SnapshotRecord& r, const std::string& path, int components, bool integer, int bytes) {
+  const std::string dims =
+      components == 1 ? fmt::format("{}", r.particle_count) : fmt::format("{} {}", r.particle_count, components);
   return fmt::format(
-      "<DataItem Dimensions=\"{}\" NumberType=\"{}\" Precision=\"{}\" Format=\"HDF\">"
-      "{}:/particles/{}</DataItem>",
-      dims, layout.integer ? "Int" : "Float", layout.bytes, xml_escaped(r.file_name),
-      xml_escaped(dataset));
+      "<DataItem Dimensions=\"{}\" DataType=\"{}\" Precision=\"{}\" Format=\"HDF\">{}:{}</DataItem>", dims,
+      integer ? "Int" : "Float", bytes, xml_escaped(r.file_name), xml_escaped(path));
+}
+
+std::string field_item(const SnapshotRecord& r, const std::string& dataset) {
+  const SnapshotFieldLayout layout = snapshot_field_layout(dataset);
+  return data_item(r, "/particles/" + dataset, layout.components, layout.integer, layout.bytes);
+}
+
+std::string attribute(const SnapshotRecord& r, const std::string& field) {
+  const bool vector = snapshot_field_layout(field).components == 3;
+  return fmt::format(
+      "        <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n"
+      "          {}\n"
+      "        </Attribute>\n",
+      xml_escaped(field), vector ? "Vector" : "Scalar", field_item(r, field));
 }
 
 }  // namespace
 
+// XDMF 3 (ParaView's Xdmf3 reader, meshio's TimeSeriesReader). The positions are also an
+// attribute: meshio's reader takes the geometry of the first grid only, and particles move.
 std::string xdmf_document(const std::vector<SnapshotRecord>& records) {
   std::string out =
       "<?xml version=\"1.0\" encoding=\"utf-8\"?>\n"
-      "<Xdmf Version=\"2.0\">\n"
+      "<Xdmf Version=\"3.0\">\n"
       "  <Domain>\n"
       "    <Grid Name=\"particles\" GridType=\"Collection\" CollectionType=\"Temporal\">\n";
   for (const SnapshotRecord& r : records) {
     out += fmt::format("      <Grid Name=\"snapshot_{}\" GridType=\"Uniform\">\n", r.index);
     out += fmt::format("        <Time Value=\"{:.17g}\"/>\n", r.time);
     out += fmt::format(
-        "        <Topology TopologyType=\"Polyvertex\" Dimensions=\"{}\"/>\n",
-        r.particle_count);
+        "        <Topology TopologyType=\"Polyvertex\" NumberOfElements=\"{}\" NodesPerElement=\"1\">\n"
+        "          {}\n"
+        "        </Topology>\n",
+        r.particle_count, data_item(r, "/topology/vertices", 1, true, 8));
     out += fmt::format("        <Geometry GeometryType=\"XYZ\">\n          {}\n        </Geometry>\n",
-                       data_item(r, "position"));
-    for (const std::string& field : r.fields) {
-      const bool vector = snapshot_field_layout(field).components == 3;
-      out += fmt::format(
-          "        <Attribute Name=\"{}\" AttributeType=\"{}\" Center=\"Node\">\n"
-          "          {}\n"
-          "        </Attribute>\n",
-          xml_escaped(field), vector ? "Vector" : "Scalar", data_item(r, field));
-    }
+                       field_item(r, "position"));
+    out += attribute(r, "position");
+    for (const std::string& field : r.fields)
+      if (field != "position") out += attribute(r, field);
     out += "      </Grid>\n";
   }
   out +=
