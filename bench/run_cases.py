@@ -110,16 +110,25 @@ def main():
     ap.add_argument("--threads", default="1", help="comma-separated thread counts")
     ap.add_argument("--cases", default=",".join(k for k in CASES if not k.endswith("_large")))
     ap.add_argument("--output", default="bench/results.json")
+    ap.add_argument("--repeat", type=int, default=1,
+                    help="runs per case, the one with the least CPU time kept (the session box is a shared VM: "
+                         "single runs of identical code varied by up to 30 %%)")
     args = ap.parse_args()
     results = []
     for name in args.cases.split(","):
         for t in args.threads.split(","):
-            # A fresh interpreter per case keeps ru_maxrss that case's own peak.
-            r = subprocess.run([sys.executable, __file__, "--single", name, t, args.lpm], capture_output=True, text=True)
-            if r.returncode != 0:
-                sys.stderr.write(r.stderr)
-                raise SystemExit(r.returncode)
-            results.append(json.loads(r.stdout))
+            runs = []
+            for _ in range(args.repeat):
+                # A fresh interpreter per case keeps ru_maxrss that case's own peak.
+                r = subprocess.run([sys.executable, __file__, "--single", name, t, args.lpm], capture_output=True,
+                                   text=True)
+                if r.returncode != 0:
+                    sys.stderr.write(r.stderr)
+                    raise SystemExit(r.returncode)
+                runs.append(json.loads(r.stdout))
+            best = min(runs, key=lambda run: run["cpu_seconds"])
+            best["repeats_cpu_seconds"] = [run["cpu_seconds"] for run in runs]
+            results.append(best)
             print(f"{name} threads={t}: {results[-1]['particle_updates_per_second']:.3g}/s, "
                   f"{results[-1]['peak_kib_per_particle']:.2f} KiB/particle "
                   f"({results[-1]['net_kib_per_particle']:.2f} net of lpm's own footprint)", flush=True)

@@ -767,20 +767,34 @@ bool lists_hold(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const dou
   return true;
 }
 
-// Whether a list searched now with the skin would be reused if the particles kept the relative
-// motion and the radii their growth of the last step (from s.x_last and s.r_last, those of the
-// last call): k (b_i + max(0, r_i - r_last_i)) <= skin r_i for every i, k = D - 1 reuses. The
-// skin makes the search and the lists (1 + skin)^D times larger: in 2D one reuse pays for that
-// (Sod 2D under the Hancock step), in 3D it takes two, and a skin that cannot pay (the vacuum
-// ball's spacings grow every step, faster than the last step says while it accelerates from
-// rest) is not used. With no last step, 2D takes the skin (cheap there) and 3D does not.
+// The largest relative motion of the last step in units of the radii: max_i (b_i + max(0, r_i -
+// r_last_i)) / r_i, b from relative_motion since the last call (s.x_last, s.r_last); -1 when
+// there was no last call.
 template <int D>
-bool skin_pays(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const double> r, const Box<D>& box) {
-  if (s.x_last.size() != x.size() || s.r_last.size() != x.size()) return D == 2;  // no motion yet to judge by
+double step_motion(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const double> r, const Box<D>& box) {
+  if (s.x_last.size() != x.size() || s.r_last.size() != x.size()) return -1.0;
   relative_motion<D>(s.x_last, x, box, s.moved, s.bound);
-  for (std::size_t i = 0; i < x.size(); ++i)
-    if (!((D - 1) * (s.bound[i] + std::max(0.0, r[i] - s.r_last[i])) <= s.skin * r[i])) return false;
-  return true;
+  double q = 0.0;
+  for (std::size_t i = 0; i < x.size(); ++i) q = std::max(q, (s.bound[i] + std::max(0.0, r[i] - s.r_last[i])) / r[i]);
+  return q;
+}
+
+// Whether a list searched now with the skin would be reused k = D - 1 times if the relative
+// motion went on as in the last steps: q (g + ... + g^k) <= skin, q the last step's motion
+// (step_motion), g >= 1 its growth over the step before. The skin makes the search and the lists
+// (1 + skin)^D times larger: in 2D one reuse pays for that (Sod 2D under the Hancock step), in 3D
+// it takes two. A skin that cannot pay is not used: the vacuum ball's surface accelerates from
+// rest and its spacings grow every step (on the last step's motion alone the Hancock run took a
+// skinned search that was never reused: +0.4 s, +8 % peak memory). With no last step, 2D takes
+// the skin (cheap there), 3D waits for two.
+template <int D>
+bool skin_pays(double skin, double q, double q_before) {
+  if (q < 0.0) return D == 2;
+  if (D == 3 && q_before < 0.0) return false;
+  const double g = q_before < 0.0 ? 1.0 : q_before > 0.0 ? std::max(1.0, q / q_before) : q > 0.0 ? HUGE_VAL : 1.0;
+  double total = 0.0, step = q;
+  for (int k = 0; k < D - 1; ++k) total += (step *= g);
+  return total <= skin;
 }
 
 }  // namespace
@@ -794,8 +808,10 @@ void pairwise_candidates(std::span<const Vec<D>> sources, std::size_t n, const B
   for (std::size_t i = 0; i < sources.size(); ++i) r[i] = std::min(radius, support * h[i < n ? i : mirrors.source[i - n]]);
   const std::span<const Vec<D>> x = sources.first(n);
   const std::span<const double> r_particles(r.data(), n);
+  const double q = s.skin > 0.0 ? step_motion<D>(s, x, r_particles, box) : -1.0, q_before = s.q_last;
+  s.q_last = q;
   const bool reuse = s.skin > 0.0 && lists_hold<D>(s, x, r_particles, box, boundary);
-  if (!reuse && !(s.skin > 0.0 && skin_pays<D>(s, x, r_particles, box))) {
+  if (!reuse && !(s.skin > 0.0 && skin_pays<D>(s.skin, q, q_before))) {
     s.search.find_pairs(sources, n, r, box, candidates);
     ++s.searches;
     s.x_ref.clear();

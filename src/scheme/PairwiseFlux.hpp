@@ -235,8 +235,9 @@ void pairwise_images(const Particles<D>& p, const Box<D>& box, const BoundaryKin
 // have come within reach that was not listed: when r_i + b_i > rho_i for some i, b_i a bound on
 // i's displacement since x_ref relative to every other particle's (margin 1e-9), when the
 // particle count changes, or when a particle lies beyond a wall. A search uses the skin only
-// where the last step's relative motion says the lists would be reused at least once; otherwise
-// (and at the first step in 3D) it searches within r_i alone, as with f = 0.
+// where the last steps' relative motion says the lists would be reused (once in 2D, twice in
+// 3D); otherwise (and at the first step, the first two in 3D) it searches within r_i alone, as
+// with f = 0.
 // Mirrors are not kept: a mirror of s near i is listed when s is (across a wall
 // |x_i - R x_s| >= |x_i - x_s|, per axis), so each step's mirrors are found through the lists.
 template <int D>
@@ -249,6 +250,7 @@ struct PairSearch {
   std::vector<double> rho;
   std::vector<Vec<D>> x_last;  // the particles' positions and radii at the last call
   std::vector<double> r_last;
+  double q_last = -1.0;  // the relative motion of the last step (step_motion), -1: none yet
   std::vector<Vec<D>> moved;   // relative_motion's scratch: displacements and their bounds
   std::vector<double> bound;
   std::vector<Vec<D>> wrapped;                 // sources wrapped into the box, as the tree holds them

@@ -152,9 +152,10 @@ TEMPLATE_TEST_CASE_SIG("pair lists: only relative motion uses up the skin, and a
         p.x[i] = box.wrap(p.x[i]);
       }
     }
-    // The first search has no motion to judge by: with the skin in 2D, within the radii alone in 3D.
-    CHECK(reused.searches == (D == 2 ? 1 : 2));
-    CHECK(reused.reuses == (D == 2 ? 29 : 28));
+    // The first search has no motion to judge by: 2D takes the skin, 3D searches within the radii
+    // alone until two steps tell the motion and its growth.
+    CHECK(reused.searches == (D == 2 ? 1 : 3));
+    CHECK(reused.reuses == (D == 2 ? 29 : 27));
   }
   SECTION("spacings that grow 30 % per step: no skin, as at skin 0") {
     PairSearch<D> fresh, reused;
