@@ -781,7 +781,8 @@ double step_motion(PairSearch<D>& s, std::span<const Vec<D>> x, std::span<const 
 
 // Whether a list searched now with the skin would be reused k = D - 1 times if the relative
 // motion went on as in the last steps: q (g + ... + g^k) <= skin, q the last step's motion
-// (step_motion), g >= 1 its growth over the step before. The skin makes the search and the lists
+// (step_motion), g >= 1 its growth over the last step that measured it (the step before, unless
+// the lists were reused in between). The skin makes the search and the lists
 // (1 + skin)^D times larger: in 2D one reuse pays for that (Sod 2D under the Hancock step), in 3D
 // it takes two. A skin that cannot pay is not used: the vacuum ball's surface accelerates from
 // rest and its spacings grow every step (on the last step's motion alone the Hancock run took a
@@ -808,10 +809,14 @@ void pairwise_candidates(std::span<const Vec<D>> sources, std::size_t n, const B
   for (std::size_t i = 0; i < sources.size(); ++i) r[i] = std::min(radius, support * h[i < n ? i : mirrors.source[i - n]]);
   const std::span<const Vec<D>> x = sources.first(n);
   const std::span<const double> r_particles(r.data(), n);
-  const double q = s.skin > 0.0 ? step_motion<D>(s, x, r_particles, box) : -1.0, q_before = s.q_last;
-  s.q_last = q;
   const bool reuse = s.skin > 0.0 && lists_hold<D>(s, x, r_particles, box, boundary);
-  if (!reuse && !(s.skin > 0.0 && skin_pays<D>(s.skin, q, q_before))) {
+  bool skinned = reuse;
+  if (!reuse && s.skin > 0.0) {  // the motion only where a search must decide (q_last: the last so measured)
+    const double q = step_motion<D>(s, x, r_particles, box), q_before = s.q_last;
+    s.q_last = q;
+    skinned = skin_pays<D>(s.skin, q, q_before);
+  }
+  if (!skinned) {
     s.search.find_pairs(sources, n, r, box, candidates);
     ++s.searches;
     s.x_ref.clear();

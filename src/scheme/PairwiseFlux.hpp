@@ -250,7 +250,7 @@ struct PairSearch {
   std::vector<double> rho;
   std::vector<Vec<D>> x_last;  // the particles' positions and radii at the last call
   std::vector<double> r_last;
-  double q_last = -1.0;  // the relative motion of the last step (step_motion), -1: none yet
+  double q_last = -1.0;  // the relative motion of the last step that measured it (step_motion), -1: none
   std::vector<Vec<D>> moved;   // relative_motion's scratch: displacements and their bounds
   std::vector<double> bound;
   std::vector<Vec<D>> wrapped;                 // sources wrapped into the box, as the tree holds them
