@@ -697,16 +697,45 @@ double mean_density(const Particles<D>& p, double r0, double r1) {
 
 TEST_CASE("Noh 2D, conservative form: the shocked gas reaches the exact density", "[multid][conservative]") {
   // Exact: rho = 16 behind the shock at r = 0.2 (t = 0.6). Measured mean density over
-  // 0.06 <= r < 0.16: 14.4 at h = 0.04 (625 particles, 136 steps); 14.9 at h = 0.02; the
-  // particles nearest the origin are 9-12 (wall heating, as in grid codes).
+  // 0.06 <= r < 0.16 with the problem file's kernel volumes: 15.60 at h = 0.04 (625 particles),
+  // 15.75 at h = 0.02. With volumes advanced by the fluxes it was 14.4 and 14.9 (the volumes do
+  // not follow the compression: next test), which the lower bound rejects; 2.5 % below the
+  // measured value leaves room for round-off-level changes in the scheme.
   const ProblemSpec spec = problem("noh_2d.toml", {"particles.spacing=0.04"});
   const RunResult<2> r = run_to_end<2>(spec);
   CHECK(invalid(r.counters) == 0);
   const double post = mean_density<2>(r.particles, 0.06, 0.16), ahead = mean_density<2>(r.particles, 0.26, 0.4);
   std::printf("noh h = 0.04: post-shock rho %.2f, ahead %.3f (exact 16, %.3f)\n", post, ahead, 1.0 + 0.6 / 0.33);
-  CHECK(post > 13.5);
-  CHECK(post < 17.0);
+  CHECK(post > 15.2);
+  CHECK(post < 16.5);
   CHECK(std::abs(ahead / (1.0 + 0.6 / 0.33) - 1.0) < 0.05);  // the pre-shock compression 1 + t/r
+}
+
+TEST_CASE("Planar strong shock in 2D (Noh in a channel): the volumes follow the compression", "[multid][conservative]") {
+  // Gas at speed 1 towards the wall x = 0 (the centre far away along -x), walls at y = 0, 0.1:
+  // exact rho = 4, P = 4/3 behind the shock at x = 0.2 (t = 0.6). The particles' positions
+  // compress by 3.96-3.99 whatever the volumes; volumes advanced by the face fluxes did not follow
+  // (h = 0.02: mean 3.20, sum of the volumes 1.27 times the space the particles fill; h = 0.01,
+  // 0.005: 3.58, 3.65 and 1.11, 1.10), kernel volumes do (4.014, 0.991 at h = 0.02). Bounds 2 %:
+  // the measured kernel figures are within 1 %, the flux-volume ones 10-27 % off.
+  const ProblemSpec spec =
+      problem("noh_2d.toml", {"particles.spacing=0.02", "domain.hi=[1.0, 0.1]", "boundary.y=[\"wall\", \"wall\"]",
+                              "fluid.0.geometry.hi=[1.0, 0.1]", "fluid.0.initial.center=[-1e6, 0.05]",
+                              "reference.kind=\"none\""});
+  const RunResult<2> r = run_to_end<2>(spec);
+  // Stages lowered to first order: 54 here (the flux-volume run: 3; where was not traced), none kept.
+  CHECK(r.counters.kept_old_state == 0);
+  double mass = 0.0, volume = 0.0;
+  for (std::size_t i = 0; i < r.particles.size(); ++i) {
+    if (r.particles.x[i][0] < 0.04 || r.particles.x[i][0] > 0.16) continue;  // the plateau, off the wall's heating
+    mass += r.particles.m[i];
+    volume += r.particles.m[i] * r.particles.V[i];
+  }
+  const double filled = 0.12 * 0.1;
+  std::printf("planar noh h = 0.02: plateau rho %.4f (exact 4), volumes / space filled %.4f\n", mass / volume,
+              volume / filled);
+  CHECK(std::abs(mass / volume / 4.0 - 1.0) < 0.02);
+  CHECK(std::abs(volume / filled - 1.0) < 0.02);
 }
 
 namespace {
@@ -812,7 +841,9 @@ TEST_CASE("Shocks in 2D/3D, conservative form: Sod along the diagonal and in 3D,
     CHECK(orders(e)[0] >= 0.75);
   }
   SECTION("Noh 2D") {
+    // Kernel volumes (the problem file): L1 rho 0.2845, 0.1611, order 0.82 (0.0988, 0.0650 at
+    // h = 0.01, 0.005: 0.71, 0.60; with flux volumes it was 0.34 at both 0.02 and 0.01).
     const std::vector<double> e = density_errors<2>("noh_2d.toml", {0.04, 0.02});
-    CHECK(orders(e)[0] >= 0.4);
+    CHECK(orders(e)[0] >= 0.7);
   }
 }
