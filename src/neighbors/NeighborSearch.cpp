@@ -1,6 +1,7 @@
 #include "neighbors/NeighborSearch.hpp"
 
 #include <algorithm>
+#include <iterator>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -128,16 +129,9 @@ void NeighborSearch<D>::find_pairs(std::span<const Vec<D>> sources, std::size_t 
               const auto listed = own_.of(i), found_by = found_by_.of(i);
               own.assign(listed.begin(), listed.end());
               std::sort(own.begin(), own.end());
-              auto a = own.begin();
-              auto b = found_by.begin();
-              Index last = -1;
-              auto emit = [&](Index j) {
-                if (j != last) out.push_back(j);
-                last = j;
-              };
-              while (a != own.end() && b != found_by.end()) emit(*b < *a ? *b++ : *a++);
-              while (a != own.end()) emit(*a++);
-              while (b != found_by.end()) emit(*b++);
+              const auto start = static_cast<std::ptrdiff_t>(out.size());
+              std::merge(own.begin(), own.end(), found_by.begin(), found_by.end(), std::back_inserter(out));
+              out.erase(std::unique(out.begin() + start, out.end()), out.end());
             },
             list, merge_rows_);
   // The intermediate lists hold several copies of every pair: returned now, so that they are

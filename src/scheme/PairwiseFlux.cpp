@@ -596,6 +596,13 @@ class Faces {
   PairwiseScratch<D>& s_;
 };
 
+// Particle i's kernel volume from its kernel sum: V = kernel_scale / (m omega), the scale m V omega
+// of the first step, so that the initial volumes are kept exactly.
+template <int D>
+double kernel_volume(const Particles<D>& p, const PairwiseScratch<D>& s, std::size_t i) {
+  return s.kernel_scale[i] / (p.m[i] * s.omega[i]);
+}
+
 // Particles whose update is still invalid keep the stage's start state (V1, u1, P1).
 template <int D>
 void keep_valid(Particles<D>& p, const std::vector<Eos>& materials, const PairwiseScratch<D>& s,
@@ -621,7 +628,7 @@ std::int64_t apply(Particles<D>& p, const std::vector<Eos>& materials, const Pai
   for (std::int64_t i = 0; i < n; ++i) {
     const Eos& eos = materials[p.material[i]];
     const double f = dt / p.m[i];
-    double V = kernel ? s.kernel_scale[i] / (p.m[i] * s.omega[i]) : s.V1[i] + f * s.rate_vol[i];
+    double V = kernel ? kernel_volume(p, s, static_cast<std::size_t>(i)) : s.V1[i] + f * s.rate_vol[i];
     Vec<D> u = s.u1[i] + f * s.rate_mom[i];
     double E = internal_energy(eos, s.P1[i], s.V1[i]) + 0.5 * s.u1[i].squaredNorm() + f * s.rate_E[i];
     if (average) {
@@ -816,16 +823,14 @@ void pairwise_candidates(std::span<const Vec<D>> sources, std::size_t n, const B
     s.q_last = q;
     skinned = skin_pays<D>(s.skin, q, q_before);
   }
+  s.x_last.assign(x.begin(), x.end());
+  s.r_last.assign(r_particles.begin(), r_particles.end());
   if (!skinned) {
     s.search.find_pairs(sources, n, r, box, candidates);
     ++s.searches;
     s.x_ref.clear();
-    s.x_last.assign(x.begin(), x.end());
-    s.r_last.assign(r_particles.begin(), r_particles.end());
     return;
   }
-  s.x_last.assign(x.begin(), x.end());
-  s.r_last.assign(r_particles.begin(), r_particles.end());
   if (reuse) {
     ++s.reuses;
   } else {
@@ -1044,7 +1049,7 @@ ConservativeCounters pairwise_flux_step(Particles<D>& p, const std::vector<Eos>&
     place([&](std::size_t i) -> Vec<D> { return Vec<D>(0.5 * dt * s.u0[i]); }, p.x, s.mirror_x);
     if (kernel) {
       pairwise_kernel_sums<D>(box, o.support, mirrors, s, p.x, s.mirror_x, s.omega);
-      for (std::size_t i = 0; i < n; ++i) s.V_half[i] = s.kernel_scale[i] / (p.m[i] * s.omega[i]);
+      for (std::size_t i = 0; i < n; ++i) s.V_half[i] = kernel_volume(p, s, i);
     }
     p.u = s.u_half;
     p.V = s.V_half;
