@@ -59,6 +59,7 @@ QUICK = {
     "gresho_vortex_2d": ["particles.spacing=0.02"],
     "yee_vortex_2d": ["particles.spacing=0.15625"],
     "liquid_disk_2d": ["particles.spacing=0.05"],
+    "rotating_liquid_disk_2d": ["particles.spacing=0.1"],
     "vacuum_ball_3d": ["particles.spacing=0.2"],
     "kelvin_helmholtz_2d": ["particles.spacing=0.015625"],
 }
@@ -77,6 +78,7 @@ SMOKE = {
     "yee_vortex_2d": ["particles.spacing=0.5"],
     "sound_wave_2d": ["particles.spacing=0.05"],
     "liquid_disk_2d": ["particles.spacing=0.1"],
+    "rotating_liquid_disk_2d": ["particles.spacing=0.1"],
     "vacuum_ball_3d": ["particles.spacing=0.25"],
     "uniform_2d": ["particles.spacing=0.1"],
     "uniform_3d": ["particles.spacing=0.2"],

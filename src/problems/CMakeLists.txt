@@ -10,7 +10,8 @@ add_library(lpm_problems STATIC
   GreshoVortex.cpp
   Noh.cpp
   Sedov.cpp
-  KelvinHelmholtz.cpp)
+  KelvinHelmholtz.cpp
+  RotatingDisk.cpp)
 target_link_libraries(lpm_problems PUBLIC lpm_reader lpm_reference lpm_scene lpm_particles PRIVATE fmt::fmt)
 
 # A problem's exact or reference solution: its kind's, else the fine grid's.

@@ -31,6 +31,9 @@ struct KindInput {
   int dimension = 1;
   int geometry_alpha = 0;  // 0 planar; 1, 2: radial (x = r, dimension 1)
   Eos eos;                 // the fluid's
+  const ShapeSpec* geometry = nullptr;  // the fluid's (read before its initial state; valid during read only)
+  bool free_surface = false;            // boundary.free_surface
+  double vacuum_pressure = 0.0;         // boundary.vacuum_pressure
 };
 
 // What a kind's exact solution sees of the problem.

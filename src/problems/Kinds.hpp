@@ -13,5 +13,6 @@ KindEntry gresho_vortex_kind();
 KindEntry noh_kind();
 KindEntry sedov_kind();
 KindEntry kelvin_helmholtz_kind();
+KindEntry rotating_disk_kind();
 
 }  // namespace lpm

@@ -7,7 +7,8 @@ namespace lpm {
 const std::vector<KindEntry>& problem_kinds() {
   static const std::vector<KindEntry> kinds{uniform_kind(),    gaussian_pulse_kind(), riemann_kind(),
                                             sound_wave_kind(), yee_vortex_kind(),     gresho_vortex_kind(),
-                                            noh_kind(),        sedov_kind(),          kelvin_helmholtz_kind()};
+                                            noh_kind(),        sedov_kind(),          kelvin_helmholtz_kind(),
+                                            rotating_disk_kind()};
   return kinds;
 }
 

@@ -84,6 +84,17 @@ double velocity_difference(const std::vector<double>& a, const std::vector<doubl
   return d;
 }
 
+// mean |a - b| over the velocities of the 1D conservative state, as a fraction of max |a|.
+double mean_velocity_change(const std::vector<double>& a, const std::vector<double>& b) {
+  const std::size_t n = a.size() / 4;
+  double sum = 0.0, amp = 0.0;
+  for (std::size_t k = n; k < 2 * n; ++k) {
+    sum += std::abs(a[k] - b[k]);
+    amp = std::max(amp, std::abs(a[k]));
+  }
+  return sum / static_cast<double>(n) / amp;
+}
+
 }  // namespace
 
 TEST_CASE("the DIRK tables reach their order in time on the Gaussian pulse", "[arkode][implicit]") {
@@ -237,24 +248,18 @@ TEST_CASE("a stiff liquid at 8 explicit CFL bounds per step stays valid and matc
     REQUIRE(i.run.result.ok());
     REQUIRE(x.run.result.ok());
     // The velocities (0 at the start), as a fraction of the explicit run's largest.
-    const std::size_t n = e.y.size() / 4;
-    double du = 0.0, amp = 0.0;
-    for (std::size_t k = n; k < 2 * n; ++k) {
-      du += std::abs(e.y[k] - i.y[k]);
-      amp = std::max(amp, std::abs(e.y[k]));
-    }
-    du /= static_cast<double>(n);
+    const double du = mean_velocity_change(e.y, i.y);
     double dx = 0.0;  // IMEX against DIRK: the same implicit table; here f does not read positions
     for (std::size_t k = 0; k < e.y.size(); ++k) dx = std::max(dx, std::abs(x.y[k] - i.y[k]) / (std::abs(i.y[k]) + 1.0));
     std::printf("stiff pulse Pinf %.0e: explicit %ld steps, implicit %ld steps (Newton %ld, Jacobians %ld, KLU %.3f s, "
                 "fill %.2f); mean |du| / max |u| %.3e\n",
                 Pinf, e.run.stats.steps, i.run.stats.steps, i.run.stats.newton_iterations,
-                i.run.stats.jacobian_evaluations, i.run.stats.factorisation_seconds, i.run.stats.fill, du / amp);
+                i.run.stats.jacobian_evaluations, i.run.stats.factorisation_seconds, i.run.stats.fill, du);
     CHECK(i.run.stats.steps * 7 <= e.run.stats.steps);
     CHECK(i.run.counters.invalid_returns == 0);
     // The pulse at 8 CFL bounds per step (3rd-order DIRK) differs from the explicit run by less
     // than 0.2 % of the largest velocity on average over the tube (measured 5.6e-4 at every Pinf).
-    CHECK(du / amp < 2e-3);
+    CHECK(du < 2e-3);
     // The conservative form's rates read no positions, so the (u, V, E) stages of IMEX and DIRK
     // solve the same equations, and x_{n+1} = x_n + h sum b_j x'(Z_j) with the pair's common b
     // in both. SUNDIALS 6.4 takes the same operations in both: the runs agree to round-off
@@ -331,17 +336,11 @@ TEST_CASE("the KLU path follows rate-pattern changes (Sod, particle form, adapti
   INFO(i.run.result.message);
   REQUIRE(e.run.result.ok());
   REQUIRE(i.run.result.ok());
-  const std::size_t n = e.y.size() / 4;
-  double du = 0.0, amp = 0.0;
-  for (std::size_t k = n; k < 2 * n; ++k) {
-    du += std::abs(e.y[k] - i.y[k]);
-    amp = std::max(amp, std::abs(e.y[k]));
-  }
-  du /= static_cast<double>(n);
+  const double du = mean_velocity_change(e.y, i.y);
   std::printf("Sod implicit: %ld steps (explicit %ld), pattern changes %ld, Jacobians %ld, mean |du| / max |u| %.3e\n",
               i.run.stats.steps, e.run.stats.steps, i.run.stats.pattern_changes, i.run.stats.jacobian_evaluations,
-              du / amp);
+              du);
   CHECK(i.run.stats.pattern_changes >= 2);
   CHECK(i.run.counters.list_builds >= 2);
-  CHECK(du / amp < 5e-3);  // measured 3.5e-4 (90 implicit steps, 50 explicit)
+  CHECK(du < 5e-3);  // measured 3.5e-4 (90 implicit steps, 50 explicit)
 }

@@ -95,3 +95,60 @@ TEST_CASE("Kelvin-Helmholtz kind: its keys are checked", "[problems][config]") {
   CHECK(error_of("sod_1d.toml", {"fluid.0.initial.kind=kelvin_helmholtz"}).find("needs dimension >= 2") !=
         std::string::npos);
 }
+
+// The rotating disk: rigid rotation, uniform density and the centrifugal balance
+// P = P_s + rho Omega^2 (r^2 - R^2) / 2 at the file's values (rho 1, Omega 1.025, R 1, P_s 0), and
+// dP/dr = rho Omega^2 r, the balance itself, by a centred difference (exact for a quadratic, so
+// only rounding is left: 1e-9 of rho Omega^2 r at a step of 1e-4).
+TEST_CASE("Rotating disk kind: rigid rotation in centrifugal balance, exact at any time", "[problems]") {
+  const ProblemSpec spec = problem("rotating_liquid_disk_2d.toml", {});
+  const ProblemKind& disk = *spec.fluids[0].initial;
+  const double omega = 1.025, rho = 1.0;
+  for (const auto& [x, y] : std::vector<std::pair<double, double>>{{0.0, 0.0}, {0.3, -0.2}, {-0.7, 0.5}, {0.0, 1.0}}) {
+    const InitialState<2> s = disk.state(Vec<2>(x, y));
+    const double r2 = x * x + y * y;
+    CHECK(s.density == rho);
+    CHECK(s.velocity[0] == Approx(-omega * y).margin(1e-15));
+    CHECK(s.velocity[1] == Approx(omega * x).margin(1e-15));
+    CHECK(s.pressure == Approx(0.5 * rho * omega * omega * (r2 - 1.0)).margin(1e-15));
+    const double r = std::sqrt(r2), d = 1e-4;
+    if (r > 0.1) {
+      const Vec<2> e(x / r, y / r);
+      const double dPdr = (disk.state(Vec<2>((r + d) * e)).pressure - disk.state(Vec<2>((r - d) * e)).pressure) / (2 * d);
+      CHECK(dPdr == Approx(rho * omega * omega * r).epsilon(1e-9));
+    }
+  }
+  CHECK(disk.state(Vec<2>(0.6, 0.8)).pressure == Approx(0.0).margin(1e-15));  // P_s on the surface
+  // The reference at t: the same field at a fixed point (particles move along their circles).
+  const auto ref = make_reference<2>(spec, 0.37);
+  REQUIRE(ref);
+  CHECK(ref->name == "exact_rotating_disk");
+  const ReferenceState<2> r = ref->at(Vec<2>(0.3, -0.2));
+  CHECK(r.velocity[0] == Approx(0.2 * omega));
+  CHECK(r.velocity[1] == Approx(0.3 * omega));
+  CHECK(r.pressure == Approx(0.5 * omega * omega * (0.13 - 1.0)));
+  // A surface pressure P_s = vacuum pressure shifts the whole profile.
+  const ProblemSpec raised = problem("rotating_liquid_disk_2d.toml", {"boundary.vacuum_pressure=5.0"});
+  CHECK(raised.fluids[0].initial->state(Vec<2>(0.0, 0.0)).pressure == Approx(5.0 - 0.5 * omega * omega));
+}
+
+TEST_CASE("Rotating disk kind: its keys and set-up are checked", "[problems][config]") {
+  auto message = [](const std::vector<std::string>& sets) { return error_of("rotating_liquid_disk_2d.toml", sets); };
+  CHECK(message({"fluid.0.initial.radius=0.9"}).find("fluid.0.initial.radius: must equal the disk's radius") !=
+        std::string::npos);
+  CHECK(message({"fluid.0.initial.center=[0.1, 0.0]"}).find("fluid.0.initial.center: must equal the disk's centre") !=
+        std::string::npos);
+  CHECK(message({"fluid.0.initial.density=0"}).find("fluid.0.initial.density: must be > 0") != std::string::npos);
+  CHECK(message({"fluid.0.initial.omega=nan"}).find("fluid.0.initial.omega") != std::string::npos);
+  CHECK(message({"fluid.0.initial.omega=\"fast\""}).find("fluid.0.initial.omega") != std::string::npos);
+  // Omega^2 / 2 = 7000 puts the centre at -Pinf, the stiffened gas's floor.
+  CHECK(message({"fluid.0.initial.omega=118.33"}).find("is not a valid state") != std::string::npos);
+  CHECK(message({"fluid.0.initial.omega=118.32"}).empty());
+  CHECK(message({"fluid.0.geometry={shape=\"box\", lo=[-1.0, -1.0], hi=[1.0, 1.0]}"}).find("needs the fluid's geometry to be a disk") !=
+        std::string::npos);
+  CHECK(message({"boundary.free_surface=false", "boundary.x=\"wall\"", "boundary.y=\"wall\""})
+            .find("needs boundary.free_surface = true") != std::string::npos);
+  CHECK(message({"fluid.0.initial.speed=1.0"}).find("speed") != std::string::npos);  // unknown key
+  CHECK(error_of("sod_1d.toml", {"fluid.0.initial.kind=rotating_disk"}).find("2D only") != std::string::npos);
+  CHECK(error_of("sod_3d.toml", {"fluid.0.initial.kind=rotating_disk"}).find("2D only") != std::string::npos);
+}
