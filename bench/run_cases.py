@@ -32,11 +32,19 @@ CASES = {
                                ["particles.spacing=0.0056", "scheme.form=\"particle\"", "time.end_time=2.7e-4",
                                 "output.interval=1e9", "scheme.operator_reuse=0.1"],
                                "2D disk, particle form, operator_reuse = 0.1, 1.2e5 particles, ~20 steps"),
+    # The opt-in kept stencils with refitted weights (scheme.stencil_reuse): answers differ
+    # (docs/performance.md, round 7).
+    "disk_2d_particle_stencils": ("problems/liquid_disk_2d.toml",
+                                  ["particles.spacing=0.0056", "scheme.form=\"particle\"", "time.end_time=2.7e-4",
+                                   "output.interval=1e9", "scheme.stencil_reuse=0.1"],
+                                  "2D disk, particle form, stencil_reuse = 0.1, 1.2e5 particles, ~20 steps"),
     "disk_2d_flux": ("problems/liquid_disk_2d.toml",
                      ["particles.spacing=0.0056", "time.end_time=2.7e-4", "output.interval=1e9"],
                      "2D disk, pairwise flux form, 1.2e5 particles, ~20 steps"),
+    # The shipped ball is the flux form with its surface closure (issue 17); this case is the particle form.
     "ball_3d_particle": ("problems/vacuum_ball_3d.toml",
-                         ["particles.spacing=0.035", "time.end_time=0.045", "output.times=[]"],
+                         ["particles.spacing=0.035", "scheme.form=\"particle\"", "scheme.surface_closure=false",
+                          "time.end_time=0.045", "output.times=[]"],
                          "3D vacuum ball, particle form, 9.8e4 particles"),
     "ball_3d_flux": ("problems/vacuum_ball_3d.toml",
                      ["particles.spacing=0.035", "scheme.form=\"conservative\"", "time.end_time=0.045",

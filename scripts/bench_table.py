@@ -61,9 +61,10 @@ def main():
             b = before.get((case, 1))
             rows.append((label, fmt(b["cpu_seconds"] if b else None), f"{sod['cpu_seconds']:.3g} ({sod['steps']} steps)",
                          "<= 15", "yes" if sod["cpu_seconds"] <= 15 else f"{15 / sod['cpu_seconds']:.0%}"))
-    # The opt-in fast paths (scheme.operator_reuse, time.pair_step = "hancock", time.pair_cfl = "spacing") get their own
+    # The opt-in fast paths (scheme.operator_reuse, scheme.stencil_reuse, time.pair_step = "hancock", time.pair_cfl = "spacing") get their own
     # rows beside the defaults; their answers differ (docs/performance.md).
     for case, label, target in [("disk_2d_particle_reuse", "2D disk, particle form, scheme.operator_reuse = 0.1", 1e6),
+                                ("disk_2d_particle_stencils", "2D disk, particle form, scheme.stencil_reuse = 0.1", 1e6),
                                 ("disk_2d_flux_hancock", "2D disk, flux form, time.pair_step = hancock", 5e5),
                                 ("ball_3d_flux_hancock", "3D ball, flux form, time.pair_step = hancock", 1e5)]:
         v = get(now, case)

@@ -518,6 +518,11 @@ LoopTotals native_loop(const ProblemSpec& spec, Scene<D>& scene, RunOutput<D>& o
     reuse["bound"] = spec.scheme.operator_reuse;
     reuse["reused_steps"] = c.operator_reuses;
     tot.extra["operator_reuse"] = reuse;
+    JsonValue stencils = JsonValue::object();
+    stencils["bound"] = spec.scheme.stencil_reuse;
+    stencils["reused_steps"] = c.stencil_reuses;
+    stencils["refit_failures"] = c.refit_failures;
+    tot.extra["stencil_reuse"] = stencils;
   }
   if (conservative && D > 1) {
     JsonValue lists = JsonValue::object();
@@ -1003,6 +1008,7 @@ NativeOptions native_options(const ProblemSpec& spec) {
   opt.neighbor_skin = spec.scheme.neighbor_skin;
   opt.surface_closure = spec.scheme.surface_closure;
   opt.operator_reuse = spec.scheme.operator_reuse;
+  opt.stencil_reuse = spec.scheme.stencil_reuse;
   opt.pair_cfl = pair_cfl_from_name(spec.time.pair_cfl);
   opt.pair_step = pair_step_from_name(spec.time.pair_step);
   opt.volume = opt.kernel_volumes ? VolumeUpdate::Mass : volume_update_from_name(spec.scheme.volume_update);

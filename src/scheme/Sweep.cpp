@@ -44,17 +44,43 @@ VolumeUpdate volume_update_from_name(std::string_view name) { return value_of(kV
 
 namespace {
 
+struct SweepDerivatives {
+  OneSidedDerivatives u, P, V;
+};
+
+// d/dx_axis (and, with second, d2/dx_axis^2) of u and P, and (with_V) d/dx_axis of V, from the
+// left and right stencils at particle i: one pass over each stencil for all fields, each sum
+// taken term by term in stencil order from 0, as apply() takes it (the same bits).
 template <int D>
-OneSidedDerivatives derivatives(const WlsOperators<D>& left, const WlsOperators<D>& right, int axis, std::size_t i,
-                                std::span<const double> f, bool second) {
-  OneSidedDerivatives d;
-  d.left = apply(left, first_derivative(axis), i, f);
-  d.right = apply(right, first_derivative(axis), i, f);
-  if (second) {
-    d.left2 = apply(left, second_derivative(axis, axis), i, f);
-    d.right2 = apply(right, second_derivative(axis, axis), i, f);
-  }
-  return d;
+SweepDerivatives derivatives(const WlsOperators<D>& left, const WlsOperators<D>& right, int axis, std::size_t i,
+                             std::span<const double> u, std::span<const double> P, std::span<const double> V,
+                             bool second, bool with_V) {
+  SweepDerivatives g;
+  auto side = [&](const WlsOperators<D>& ops, double& du, double& du2, double& dP, double& dP2, double& dV) {
+    const Index begin = ops.offsets[i];
+    const std::size_t len = static_cast<std::size_t>(ops.offsets[i + 1] - begin);
+    const double* w = ops.weights.data() + static_cast<std::size_t>(begin) * ops.n_rows;
+    const double* w1 = w + ops.row[static_cast<int>(first_derivative(axis))] * len;
+    const double* w2 = second ? w + ops.row[static_cast<int>(second_derivative(axis, axis))] * len : nullptr;
+    const Index* nb = ops.neighbors.data() + begin;
+    const double ui = u[i], Pi = P[i], Vi = V[i];
+    double a = 0.0, b = 0.0, c = 0.0, d = 0.0, e = 0.0;
+    for (std::size_t k = 0; k < len; ++k) {
+      const Index j = nb[k];
+      const double fu = u[j] - ui, fP = P[j] - Pi;
+      a += w1[k] * fu;
+      c += w1[k] * fP;
+      if (with_V) e += w1[k] * (V[j] - Vi);
+      if (second) {
+        b += w2[k] * fu;
+        d += w2[k] * fP;
+      }
+    }
+    du = a, du2 = b, dP = c, dP2 = d, dV = e;
+  };
+  side(left, g.u.left, g.u.left2, g.P.left, g.P.left2, g.V.left);
+  side(right, g.u.right, g.u.right2, g.P.right, g.P.right2, g.V.right);
+  return g;
 }
 
 }  // namespace
@@ -77,45 +103,61 @@ SweepCounters sweep(Particles<D>& p, const std::vector<Eos>& materials, const Ax
   newV.resize(n);
   newu.resize(n);
   newP.resize(n);
+  auto& redo = scratch.redo;  // second-order result invalid: redone at first order after the pass
+  redo.assign(n, 0);
   std::int64_t lowered = 0, kept = 0;
   const std::int64_t n_particles = static_cast<std::int64_t>(n);
-#pragma omp parallel for reduction(+ : lowered, kept) schedule(static) if (n_particles >= kMinParallelParticles)
-  for (std::int64_t i = 0; i < n_particles; ++i) {
+  auto first_order = [&](const AxisOperators<D>& first, std::size_t i, std::int64_t& kept_here) {
     const Eos& eos = materials[p.material[i]];
     const SweepState s{p.V[i], p.u[i][axis], p.P[i]};
     const SweepMaterial mat = sweep_material(eos, s.P, s.V);
-    auto advance = [&](const SweepState& r) { return SweepState{s.V + dt * r.V, s.u + dt * r.u, s.P + dt * r.P}; };
-    SweepState next;
-    bool ok = false;
-    if (method == SchemeMethod::BeamWarmingLimited) {
-      const auto du = derivatives(*ops.left2, *ops.right2, axis, i, uk, true);
-      const auto dP = derivatives(*ops.left2, *ops.right2, axis, i, P, true);
-      const auto dV = derivatives(*ops.left2, *ops.right2, axis, i, V, false);
-      next = advance(limited_rate(s, mat, du, dP, dV, dt, fields.h[i], options.limiter, options.volume));
-      ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
-      if (!ok) ++lowered;
-    } else if (terms != SecondOrderTerms::None) {
-      const auto du = derivatives(*ops.left2, *ops.right2, axis, i, uk, true);
-      const auto dP = derivatives(*ops.left2, *ops.right2, axis, i, P, true);
-      const auto dV = terms == SecondOrderTerms::Full ? derivatives(*ops.left2, *ops.right2, axis, i, V, false)
-                                                      : OneSidedDerivatives{};
-      next = advance(upwind_rate(s, mat, du, dP, dV, dt, terms, options.volume));
-      ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
-      if (!ok) ++lowered;
-    }
-    if (!ok) {
-      const auto du = derivatives(*ops.left1, *ops.right1, axis, i, uk, false);
-      const auto dP = derivatives(*ops.left1, *ops.right1, axis, i, P, false);
-      next = advance(upwind_rate(s, mat, du, dP, {}, dt, SecondOrderTerms::None, options.volume));
-      ok = is_valid_state(eos, next.P, next.V) && std::isfinite(next.u);
-      if (!ok) {
-        ++kept;
-        next = s;
-      }
+    const auto g = derivatives(*first.left1, *first.right1, axis, i, uk, P, V, false, false);
+    const SweepState r = upwind_rate(s, mat, g.u, g.P, {}, dt, SecondOrderTerms::None, options.volume);
+    SweepState next{s.V + dt * r.V, s.u + dt * r.u, s.P + dt * r.P};
+    if (!(is_valid_state(eos, next.P, next.V) && std::isfinite(next.u))) {
+      ++kept_here;
+      next = s;
     }
     newV[i] = next.V;
     newu[i] = next.u;
     newP[i] = next.P;
+  };
+  if (terms == SecondOrderTerms::None) {
+#pragma omp parallel for reduction(+ : kept) schedule(static) if (n_particles >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n_particles; ++i) first_order(ops, static_cast<std::size_t>(i), kept);
+  } else {
+#pragma omp parallel for reduction(+ : lowered) schedule(static) if (n_particles >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < n_particles; ++i) {
+      const Eos& eos = materials[p.material[i]];
+      const SweepState s{p.V[i], p.u[i][axis], p.P[i]};
+      const SweepMaterial mat = sweep_material(eos, s.P, s.V);
+      const bool limited = method == SchemeMethod::BeamWarmingLimited;
+      const auto g = derivatives(*ops.left2, *ops.right2, axis, i, uk, P, V, true,
+                                 limited || terms == SecondOrderTerms::Full);
+      const SweepState r = limited ? limited_rate(s, mat, g.u, g.P, g.V, dt, fields.h[i], options.limiter, options.volume)
+                                   : upwind_rate(s, mat, g.u, g.P, g.V, dt, terms, options.volume);
+      const SweepState next{s.V + dt * r.V, s.u + dt * r.u, s.P + dt * r.P};
+      if (is_valid_state(eos, next.P, next.V) && std::isfinite(next.u)) {
+        newV[i] = next.V;
+        newu[i] = next.u;
+        newP[i] = next.P;
+      } else {
+        redo[i] = 1;
+        ++lowered;
+      }
+    }
+    // The rates come from the sweep's initial state (p is written only below), so the first-order
+    // pass after the second-order one gives what an inline fallback would.
+    if (lowered > 0) {
+      AxisOperators<D> first = ops;
+      if (first.left1 == nullptr || first.right1 == nullptr) {
+        if (!ops.build_first_order) throw std::invalid_argument("sweep: no first-order operators for the fallback");
+        ops.build_first_order(first);
+      }
+#pragma omp parallel for reduction(+ : kept) schedule(static) if (n_particles >= kMinParallelParticles)
+      for (std::int64_t i = 0; i < n_particles; ++i)
+        if (redo[i]) first_order(first, static_cast<std::size_t>(i), kept);
+    }
   }
 #pragma omp parallel for schedule(static) if (n_particles >= kMinParallelParticles)
   for (std::int64_t i = 0; i < n_particles; ++i) {

@@ -4,6 +4,7 @@
 // Beam-Warming update of Upwind.hpp. Invalid results are recomputed at first order, then the
 // old state is kept; both are counted (METHOD.md section 2).
 #include <cstdint>
+#include <functional>
 #include <span>
 #include <string>
 #include <string_view>
@@ -47,12 +48,16 @@ struct SweepOptions {
 inline int spatial_order(SchemeMethod m) { return m == SchemeMethod::Upwind ? 1 : 2; }
 
 // The one-sided operators along one axis. `left2/right2` are only set for second-order methods.
+// Their first-order ones (left1/right1) serve only the fallback at invalid states, so they may be
+// left unset and built by build_first_order, called once outside the parallel loop, when a sweep
+// first meets an invalid state (most steps never do).
 template <int D>
 struct AxisOperators {
   const WlsOperators<D>* left1 = nullptr;
   const WlsOperators<D>* right1 = nullptr;
   const WlsOperators<D>* left2 = nullptr;
   const WlsOperators<D>* right2 = nullptr;
+  std::function<void(AxisOperators<D>&)> build_first_order;  // sets left1 and right1
 };
 
 struct SweepCounters {
@@ -70,6 +75,7 @@ struct SweepFields {
 // Scratch arrays reused between sweeps, so sweeps do not allocate.
 struct SweepScratch {
   std::vector<double> V, u, P;
+  std::vector<std::uint8_t> redo;
 };
 
 template <int D>

@@ -22,6 +22,8 @@ NativeStepper<D>::NativeStepper(const Box<D>& box, const BoundaryKinds<D>& bound
   if (options_.conservative && options_.geometry_alpha != 0)
     throw std::invalid_argument("the conservative form is planar only");
   scheme_ = !options_.conservative ? Scheme::Sweeps : D == 1 ? Scheme::Cells1D : Scheme::Pairs;
+  if (options_.operator_reuse > 0.0 && options_.stencil_reuse > 0.0)
+    throw std::invalid_argument("operator_reuse and stencil_reuse exclude each other");
   pair_search_.skin = options_.neighbor_skin;
 }
 
@@ -58,12 +60,16 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   switch (scheme_) {
     case Scheme::Sweeps:
       if (!restored_build_.empty()) rebuild_restored(p);
-      reusing_ = options_.operator_reuse > 0.0 && geometry_holds(p);
-      if (reusing_) break;
+      reusing_ = reuse_bound() > 0.0 && geometry_holds(p);
+      if (reusing_) {
+        if (options_.stencil_reuse > 0.0) follow_particles(p);
+        break;
+      }
       prepare_sweeps(p, h_max);
-      if (options_.operator_reuse > 0.0) {
+      if (reuse_bound() > 0.0) {
         x_built_ = p.x;
         h_built_ = h_;
+        image_x_built_ = images_.x;
       }
       break;
     case Scheme::Cells1D: prepare_cells_1d(p); break;
@@ -71,7 +77,29 @@ void NativeStepper<D>::prepare(const Particles<D>& p) {
   }
 }
 
-// Whether the particles are those of the last build and every one is within operator_reuse times
+// stencil_reuse: the kept images moved with their sources since the build (a mirror's motion is
+// its source's reflected, a ghost's its source's), the sources of the fits, and l_min over the
+// kept neighbour lists at the current positions (the nearest of each list, as a build takes it).
+template <int D>
+void NativeStepper<D>::follow_particles(const Particles<D>& p) {
+  {
+    const ScopedSeconds timed(seconds_.images);
+    for (std::size_t k = 0; k < images_.size(); ++k) {
+      const Index j = images_.source[k];
+      images_.x[k] = image_x_built_[k] + reflected(images_, k, box_.displacement(x_built_[j], p.x[j]));
+    }
+    source_positions<D>(p.x, images_, sources_);
+  }
+  const ScopedSeconds timed(seconds_.neighbors);
+  double l_min = std::numeric_limits<double>::infinity();
+  const std::int64_t n = static_cast<std::int64_t>(p.size());
+#pragma omp parallel for reduction(min : l_min) schedule(static) if (n >= kMinParallelParticles)
+  for (std::int64_t i = 0; i < n; ++i)
+    for (const Index j : neighbors_.of(i)) l_min = std::min(l_min, box_.displacement(p.x[i], sources_[j]).norm());
+  l_min_ = l_min;
+}
+
+// Whether the particles are those of the last build and every one is within reuse_bound() times
 // its spacing at the build of where it was then. The displacement is absolute, so the relative
 // motion of two neighbours is at most twice the bound.
 template <int D>
@@ -81,7 +109,7 @@ bool NativeStepper<D>::geometry_holds(const Particles<D>& p) const {
   int moved = 0;
 #pragma omp parallel for reduction(max : moved) schedule(static) if (n >= kMinParallelParticles)
   for (std::int64_t i = 0; i < n; ++i)
-    if (box_.displacement(x_built_[i], p.x[i]).norm() > options_.operator_reuse * h_built_[i]) moved = 1;
+    if (box_.displacement(x_built_[i], p.x[i]).norm() > reuse_bound() * h_built_[i]) moved = 1;
   return moved == 0;
 }
 
@@ -106,6 +134,7 @@ void NativeStepper<D>::rebuild_restored(const Particles<D>& p) {
   prepare_sweeps(built, *std::max_element(h_built_.begin(), h_built_.end()));
   build_operators(built, data[0]);
   x_built_ = built.x;
+  image_x_built_ = images_.x;
   u_built_ = built.u;
   V_built_ = built.V;
   dt_built_ = data[0];
@@ -170,58 +199,20 @@ void NativeStepper<D>::prepare_sweeps(const Particles<D>& p, double h_max) {
   l_min_ = l_min;
 }
 
-// The operators of the sweeps, built once dt is known. In 2D/3D the operators of axis a are
-// built at the positions moved by dt/2 along the other axes (x_k + dt/2 u_k, k != a; images
-// with their extended velocities): the sweeps' second-order terms are the 1D ones, which
-// carry the deformation along their own axis (through V) but not the turning of the stencils
-// by the transverse shear, -(du_k/dx_a)(df/dx_k) in the time derivative of df/dx_a; building
-// the operators at the half step puts dt/2 of it into the first-order term. Without it
-// Beam-Warming's error had a first-order time term (the Yee vortex's orders: docs/design.md,
-// "Sweep operators at the half step").
+// The operators of the sweeps, built once dt is known (at axis_positions). Second-order methods
+// build their order-2 sets here and the order-1 sets (the fallback's at
+// invalid states) only when a sweep of the step needs them (first_order_sets). With refit the
+// stencils of the last build are kept (stencil_reuse) and only their weights are fitted again.
 template <int D>
-void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
+std::int64_t NativeStepper<D>::build_operators(const Particles<D>& p, double dt, bool refit) {
   const ScopedSeconds timed(seconds_.operators);
-  const NeighborList& nl = neighbors_;
-  const int order = spatial_order(options_.method);
-  counters_.order_used = {};
-  const std::vector<Stencil> stencils = one_sided_stencils(D);
   const bool second = builds_second_order_operators();
-  // The sets of one call: axis a's right stencil at order 1 (and 2), then its left one; one call
-  // gathers each particle's candidates once for all of them, and the two orders of a side share
-  // their eligible-point order (Operators.cpp).
-  const int orders = second ? 2 : 1;
-  auto options_of_axis = [&](int a) {
-    std::vector<WlsOptions> sets;
-    for (int side = 0; side < 2; ++side)
-      for (int q = 1; q <= orders; ++q) {
-        WlsOptions o;
-        o.weight = options_.weight;
-        o.order = q;
-        o.second_derivatives = q >= 2;
-        o.axis_rows_only = true;  // a sweep along axis a applies only d/dx_a and d2/dx_a^2
-        o.stencil = stencils[2 * a + side];
-        sets.push_back(o);
-      }
-    return sets;
-  };
-  auto build = [&](std::span<const Vec<D>> at, int a) {
-    const std::vector<WlsOptions> sets = options_of_axis(a);
-    build_operator_sets<D>(at, nl, box_, std::span<const WlsOptions>(sets), axis_operators_, build_scratch_);
-    counters_.operator_builds += static_cast<std::int64_t>(axis_operators_.size());
-    for (const auto& ops : axis_operators_) {
-      counters_.wls_normal_equation_fits += ops.normal_equation_fits;
-      counters_.wls_qr_fits += ops.qr_fits;
-    }
-    for (int side = 0; side < 2; ++side) {
-      std::swap(first_[2 * a + side], axis_operators_[orders * side]);
-      if (second) std::swap(second_[2 * a + side], axis_operators_[orders * side + 1]);
-    }
-  };
-  first_.resize(stencils.size());
-  if (second) second_.resize(stencils.size());
-  if constexpr (D == 1) {
-    build(sources_, 0);
-  } else {
+  dt_operators_ = dt;
+  first_ready_.fill(!second);
+  const std::size_t sets = 2 * D;
+  first_.resize(sets);
+  if (second) second_.resize(sets);
+  if constexpr (D > 1) {
     const std::size_t n = p.size(), m = sources_.size();
     velocity_.resize(D);
     for (int k = 0; k < D; ++k) {
@@ -229,22 +220,90 @@ void NativeStepper<D>::build_operators(const Particles<D>& p, double dt) {
       for (std::size_t i = 0; i < n; ++i) velocity_[k][i] = p.u[i][k];
       if (has_images_) extend_velocity<D>(images_, std::span<const double>(velocity_[k].data(), n), k, velocity_[k]);
     }
-    moved_.resize(m);
-    const std::int64_t count = static_cast<std::int64_t>(m);
-    for (int a = 0; a < D; ++a) {
-#pragma omp parallel for schedule(static) if (count >= kMinParallelParticles)
-      for (std::int64_t i = 0; i < count; ++i) {
-        moved_[i] = sources_[i];
-        for (int k = 0; k < D; ++k)
-          if (k != a) moved_[i][k] += 0.5 * dt * velocity_[k][i];
-      }
-      build(moved_, a);
+  }
+  std::int64_t failed = 0;
+  for (int a = 0; a < D; ++a) failed += build_axis(a, second ? 2 : 1, refit);
+  if (!refit) {
+    counters_.order_used = {};
+    for (const auto& ops : second ? second_ : first_) {
+      const auto hist = count_orders<D>(ops);
+      for (int q = 0; q < 5; ++q) counters_.order_used[q] += static_cast<std::int64_t>(hist[q]);
     }
   }
-  for (const auto& ops : order >= 2 ? second_ : first_) {
-    const auto hist = count_orders<D>(ops);
-    for (int q = 0; q < 5; ++q) counters_.order_used[q] += static_cast<std::int64_t>(hist[q]);
+  return failed;
+}
+
+// The positions axis a's operators are built at. In 2D/3D they are the sources moved by dt/2
+// along the other axes (x_k + dt/2 u_k, k != a; images with their extended velocities): the
+// sweeps' second-order terms are the 1D ones, which carry the deformation along their own axis
+// (through V) but not the turning of the stencils by the transverse shear, -(du_k/dx_a)(df/dx_k)
+// in the time derivative of df/dx_a; building the operators at the half step puts dt/2 of it
+// into the first-order term. Without it Beam-Warming's error had a first-order time term (the
+// Yee vortex's orders: docs/design.md, "Sweep operators at the half step").
+template <int D>
+std::span<const Vec<D>> NativeStepper<D>::axis_positions(int a) {
+  if constexpr (D == 1) {
+    return sources_;
+  } else {
+    const std::size_t m = sources_.size();
+    moved_.resize(m);
+    const double half = 0.5 * dt_operators_;
+    const std::int64_t count = static_cast<std::int64_t>(m);
+#pragma omp parallel for schedule(static) if (count >= kMinParallelParticles)
+    for (std::int64_t i = 0; i < count; ++i) {
+      moved_[i] = sources_[i];
+      for (int k = 0; k < D; ++k)
+        if (k != a) moved_[i][k] += half * velocity_[k][i];
+    }
+    return moved_;
   }
+}
+
+// Axis a's right and left sets of one order (first_ or second_ [2a], [2a + 1]), built (or, with
+// refit, refitted on their kept stencils) at axis_positions(a). Returns the refits that failed.
+template <int D>
+std::int64_t NativeStepper<D>::build_axis(int a, int order, bool refit) {
+  const std::vector<Stencil> stencils = one_sided_stencils(D);
+  std::vector<WlsOptions> sets;
+  for (int side = 0; side < 2; ++side) {
+    WlsOptions o;
+    o.weight = options_.weight;
+    o.order = order;
+    o.second_derivatives = order >= 2;
+    o.axis_rows_only = true;  // a sweep along axis a applies only d/dx_a and d2/dx_a^2
+    o.stencil = stencils[2 * a + side];
+    sets.push_back(o);
+  }
+  std::vector<WlsOperators<D>>& into = order >= 2 ? second_ : first_;
+  auto swap_in_out = [&] {
+    for (int side = 0; side < 2; ++side) std::swap(into[2 * a + side], axis_operators_[side]);
+  };
+  const std::span<const Vec<D>> at = axis_positions(a);
+  std::int64_t failed = 0;
+  if (refit) {
+    axis_operators_.resize(sets.size());
+    swap_in_out();
+    failed = refit_operator_sets<D>(at, box_, std::span<const WlsOptions>(sets), axis_operators_, build_scratch_);
+  } else {
+    build_operator_sets<D>(at, neighbors_, box_, std::span<const WlsOptions>(sets), axis_operators_, build_scratch_);
+    counters_.operator_builds += static_cast<std::int64_t>(axis_operators_.size());
+  }
+  for (const auto& ops : axis_operators_) {
+    counters_.wls_normal_equation_fits += ops.normal_equation_fits;
+    counters_.wls_qr_fits += ops.qr_fits;
+  }
+  swap_in_out();
+  return failed;
+}
+
+// The fallback's first-order sets of axis a, built at the geometry of the step's other operators
+// (the same sources, velocities and dt, so the same sets as if built with them).
+template <int D>
+void NativeStepper<D>::first_order_sets(int a) {
+  if (first_ready_[a]) return;
+  const ScopedSeconds timed(seconds_.operators);
+  build_axis(a, 1, false);
+  first_ready_[a] = true;
 }
 
 template <int D>
@@ -340,17 +399,34 @@ void NativeStepper<D>::step_sweeps(Particles<D>& p, double dt) {
   double operator_seconds = seconds_.operators;  // timed as operators, not as the update
   // Reused operators keep the last build's stencils, positions (moved half a step then) and l_min:
   // the operators' own geometry, which is what their stability depends on.
-  if (reusing_) {
+  // Refitted stencils (stencil_reuse) get new weights at this step's positions; a fit that is
+  // rank-deficient on its kept points (not met in the shipped problems) makes the step choose
+  // its stencils afresh: its dt came from the kept lists' l_min, which moved by at most twice the
+  // bound.
+  bool build = !reusing_;
+  if (reusing_ && options_.stencil_reuse > 0.0) {
+    const std::int64_t failed = build_operators(p, dt, true);
+    counters_.refit_failures += failed;
+    if (failed > 0) {
+      prepare_sweeps(p, *std::max_element(h_.begin(), h_.end()));
+      x_built_ = p.x;
+      h_built_ = h_;
+      image_x_built_ = images_.x;
+      build = true;
+    } else {
+      ++counters_.stencil_reuses;
+    }
+  } else if (reusing_) {
     ++counters_.operator_reuses;
-  } else {
+  }
+  if (build) {
     build_operators(p, dt);
-    if (options_.operator_reuse > 0.0) {
+    if (reuse_bound() > 0.0) {
       u_built_ = p.u;
       V_built_ = p.V;
       dt_built_ = dt;
     }
   }
-  operator_seconds = seconds_.operators - operator_seconds;
   const bool radial = options_.geometry_alpha != 0;
   if (radial) radial_source(p, 0.5 * dt);
   u_old_.assign(p.u.begin(), p.u.end());
@@ -366,10 +442,18 @@ void NativeStepper<D>::step_sweeps(Particles<D>& p, double dt) {
   for (const auto& [axis, frac] : seq) {
     // one_sided_stencils order: set 2 axis is the right (+) side, 2 axis + 1 the left.
     const std::size_t right = 2 * static_cast<std::size_t>(axis), left = right + 1;
-    AxisOperators<D> ops{&first_[left], &first_[right], nullptr, nullptr};
+    AxisOperators<D> ops{&first_[left], &first_[right], nullptr, nullptr, {}};
     if (spatial_order(options_.method) >= 2) {
       ops.left2 = &second_[left];
       ops.right2 = &second_[right];
+      if (!first_ready_[axis]) {
+        ops.left1 = ops.right1 = nullptr;
+        ops.build_first_order = [this, axis = axis, left, right](AxisOperators<D>& o) {
+          first_order_sets(axis);
+          o.left1 = &first_[left];
+          o.right1 = &first_[right];
+        };
+      }
     }
     {
       const ScopedSeconds extending(extension_seconds);
@@ -382,6 +466,7 @@ void NativeStepper<D>::step_sweeps(Particles<D>& p, double dt) {
     ++counters_.sweeps;
   }
   seconds_.images += extension_seconds;
+  operator_seconds = seconds_.operators - operator_seconds;  // with the fallback's sets built in the sweeps
   seconds_.update -= extension_seconds + operator_seconds;
   const std::int64_t n = static_cast<std::int64_t>(p.size());
 #pragma omp parallel for schedule(static) if (n >= kMinParallelParticles)
@@ -392,7 +477,7 @@ void NativeStepper<D>::step_sweeps(Particles<D>& p, double dt) {
 template <int D>
 std::vector<double> NativeStepper<D>::history() const {
   if (scheme_ == Scheme::Sweeps) {
-    if (options_.operator_reuse == 0.0 || u_built_.empty()) return {};
+    if (reuse_bound() == 0.0 || u_built_.empty()) return {};
     const std::size_t n = x_built_.size();
     std::vector<double> h(1 + n * (2 * D + 2));
     h[0] = dt_built_;
@@ -415,8 +500,9 @@ std::vector<double> NativeStepper<D>::history() const {
 template <int D>
 void NativeStepper<D>::restore_history(std::span<const double> data) {
   if (scheme_ == Scheme::Sweeps) {
-    if (options_.operator_reuse == 0.0 && !data.empty())
-      throw std::invalid_argument("NativeStepper::restore_history: a reused build without scheme.operator_reuse");
+    if (reuse_bound() == 0.0 && !data.empty())
+      throw std::invalid_argument(
+          "NativeStepper::restore_history: a reused build without scheme.operator_reuse or scheme.stencil_reuse");
     restored_build_.assign(data.begin(), data.end());
     return;
   }

@@ -44,6 +44,13 @@ inline constexpr KeyDoc kOperatorReuseKey{
     "Particle form, native stepper: keep the neighbour lists, boundary images and WLS operators of a step for the "
     "next ones while no particle has moved more than this many local spacings since they were built (0: rebuild "
     "every step). Faster, other answers: errors in docs/performance.md, round 6."};
+// scheme.stencil_reuse (NativeOptions::stencil_reuse).
+inline constexpr KeyDoc kStencilReuseKey{
+    "stencil_reuse",
+    "Particle form, native stepper: keep the neighbour lists, boundary images and the WLS stencils' points of a "
+    "step while no particle has moved more than this many local spacings since they were chosen, and refit only "
+    "the weights at every step's positions (0: choose the stencils every step). Images move with their sources. "
+    "Errors in docs/performance.md, round 7."};
 
 struct NativeOptions {
   SchemeMethod method = SchemeMethod::BeamWarming;
@@ -68,6 +75,12 @@ struct NativeOptions {
   // build) of where it was at the build. The operators then act on stale positions: an error
   // of the order of the relative displacement, first order in the time between builds.
   double operator_reuse = 0.0;
+  // Particle form: > 0 keeps the neighbour lists, images and stencil points of a build while every
+  // particle is within stencil_reuse local spacings of where it was at the build; the weights
+  // are refitted at every step's positions (images moved with their sources), so the operators
+  // stay exact for the polynomials of their order and only the choice of points is old. Not
+  // together with operator_reuse.
+  double stencil_reuse = 0.0;
 };
 
 struct StepCounters {
@@ -83,6 +96,8 @@ struct StepCounters {
   std::int64_t neighbor_searches = 0;  // 2D/3D flux form: steps that searched the candidates
   std::int64_t neighbor_reuses = 0;    // 2D/3D flux form: steps that filtered the kept lists (PairSearch)
   std::int64_t operator_reuses = 0;    // particle form: steps that kept the last build's geometry (operator_reuse)
+  std::int64_t stencil_reuses = 0;     // particle form: steps that refitted the last build's stencils (stencil_reuse)
+  std::int64_t refit_failures = 0;     // fits rank-deficient on their kept points (the step then rebuilt)
 };
 
 template <int D>
@@ -108,8 +123,8 @@ class NativeStepper {
   void resume_at(long step) { step_offset_ = step; }
   // What a restart needs besides the particles: the flux form's kernel-volume scales and the ids
   // they belong to ([scale..., id...]); with operator_reuse, the particle form's last build
-  // ([dt, x..., u..., V..., h...] at the build, from which the same geometry and operators are built
-  // again); empty otherwise. restore_history takes them back.
+  // or stencil_reuse ([dt, x..., u..., V..., h...] at the build, from which the same geometry and
+  // operators are built again); empty otherwise. restore_history takes them back.
   std::vector<double> history() const;
   void restore_history(std::span<const double> data);
 
@@ -136,10 +151,17 @@ class NativeStepper {
   void step_cells_1d(Particles<D>& p, double dt);
   void step_pairs(Particles<D>& p, double dt);
   void extend_fields(const Particles<D>& p, int axis);
-  void build_operators(const Particles<D>& p, double dt);
+  // refit: new weights on the kept stencils (stencil_reuse) instead of new stencils; returns the
+  // fits that failed there.
+  std::int64_t build_operators(const Particles<D>& p, double dt, bool refit = false);
+  std::span<const Vec<D>> axis_positions(int axis);
+  std::int64_t build_axis(int axis, int order, bool refit);
+  void first_order_sets(int axis);
   void radial_source(Particles<D>& p, double dt);
   bool geometry_holds(const Particles<D>& p) const;
   void rebuild_restored(const Particles<D>& p);
+  double reuse_bound() const { return options_.operator_reuse > 0.0 ? options_.operator_reuse : options_.stencil_reuse; }
+  void follow_particles(const Particles<D>& p);
 
   Box<D> box_;
   BoundaryKinds<D> boundary_;
@@ -152,6 +174,9 @@ class NativeStepper {
   std::optional<SearchMethod> search_used_;
   // In the order of one_sided_stencils(D): x+, x-, y+, ...; built in place, storage reused.
   std::vector<WlsOperators<D>> first_, second_;
+  // first_[2a], [2a + 1] hold this geometry's sets (second-order methods build them on demand).
+  std::array<bool, D> first_ready_{};
+  double dt_operators_ = 0.0;                    // the dt the operators were built for
   std::vector<WlsOperators<D>> axis_operators_;  // one axis's pair while building
   std::vector<std::vector<double>> velocity_;    // velocity components over the sources
   std::vector<Vec<D>> moved_;                    // sources moved by dt/2 across one axis
@@ -169,12 +194,13 @@ class NativeStepper {
   std::vector<Vec<D>> u_old_;
   std::vector<double> sorted_x_;          // conservative form: positions along x, sorted
   double l_min_ = 0.0;
-  std::vector<Vec<D>> x_built_;  // operator_reuse: positions and spacings at the last build
+  std::vector<Vec<D>> x_built_;  // operator_reuse, stencil_reuse: positions and spacings at the last build
   std::vector<double> h_built_;
+  std::vector<Vec<D>> image_x_built_;  // stencil_reuse: the images' positions at the last build
   std::vector<Vec<D>> u_built_;  // operator_reuse: velocities, volumes and dt of the build
   std::vector<double> V_built_;
   double dt_built_ = 0.0;
-  bool reusing_ = false;         // this step keeps the last build's geometry and operators
+  bool reusing_ = false;         // this step keeps the last build's geometry (and operators, or stencils)
   std::vector<double> restored_build_;  // restore_history's build, applied at the first prepare
   long step_offset_ = 0;  // steps before this stepper's first (resume_at)
 };

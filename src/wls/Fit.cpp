@@ -4,7 +4,9 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <array>
+#include <bit>
 #include <cmath>
+#include <cstring>
 #include <stdexcept>
 
 #include "wls/FitCore.hpp"
@@ -305,6 +307,153 @@ NormalFit fit_normal_equations(std::span<const Vec<D>> offsets, const WlsOptions
   return NormalFit::done;
 }
 
+// The normal equations of fit_normal_equations (first degree 1) for the stencils of a FitBatch
+// at once, lane l the l-th stencil: every step is a loop over the lanes, which the compiler
+// vectorises; a lane's points past its own count get weight 0. The Cholesky factorisation is not
+// pivoted (pivoting would differ between lanes): a pivot below kNormalEquationsPivot^2 of the
+// lane's largest diagonal entry leaves the lane to the scalar path, a test at least as strict as
+// the pivoted one (the current pivot is never above the largest remaining diagonal). Returns the
+// lanes done.
+// Clones for AVX-512 and AVX2 beside the baseline, chosen at load time by the CPU (GCC on x86-64).
+// Fit.cpp is compiled with -ffp-contract=off (src/wls/CMakeLists.txt): every clone then does the
+// same IEEE operations per lane, so the weights are the same bits on every machine.
+#if defined(__GNUC__) && !defined(__clang__) && defined(__x86_64__)
+#define LPM_SIMD_CLONES __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
+#else
+#define LPM_SIMD_CLONES
+#endif
+
+// kFitLanes doubles as one value (GCC/Clang vector extension): arithmetic is lane by lane, one
+// vector instruction where the target has them.
+using Lanes = double __attribute__((vector_size(kFitLanes * sizeof(double))));
+using LaneMask = decltype(Lanes{} < Lanes{});
+
+template <int D, int P>
+LPM_SIMD_CLONES unsigned fit_batch_kernel(FitBatch<D>& batch, const WlsOptions& options,
+                                          std::span<const int> solution_rows) {
+  constexpr int L = kFitLanes;
+  constexpr int M = monomial_count(D, P);
+  constexpr int T = M * (M + 1) / 2;
+  constexpr auto tri = [](int a, int b) { return a * (a + 1) / 2 + b; };  // a >= b
+  static constexpr MonomialProducts<D> products;
+  const auto& mono = monomials<D>();
+  const int* n = batch.n;
+  Lanes count{};
+  int n_max = 0;
+  for (int l = 0; l < L; ++l) {
+    const bool used = l < batch.lanes && n[l] >= M && n[l] <= kBatchPoints;
+    count[l] = used ? n[l] : 0.0;
+    n_max = std::max(n_max, used ? n[l] : 0);
+  }
+  if (n_max == 0) return 0;
+  const Lanes zero{}, one = zero + 1.0;
+  // Offsets scaled by the farthest point of each lane; points past a lane's count are 0, weight 0.
+  Lanes q[kBatchPoints][D], w[kBatchPoints];
+  Lanes h2{};
+  for (int j = 0; j < n_max; ++j) {
+    const LaneMask in = zero + j < count;
+    Lanes r2{};
+    for (int a = 0; a < D; ++a) {
+      Lanes dj;
+      std::memcpy(&dj, batch.d[j][a], sizeof dj);
+      q[j][a] = in ? dj : zero;
+      r2 += q[j][a] * q[j][a];
+    }
+    h2 = r2 > h2 ? r2 : h2;
+    w[j] = in ? one : zero;
+  }
+  Lanes h, ok;
+  for (int l = 0; l < L; ++l) h[l] = std::sqrt(h2[l]);
+  ok = h > zero ? one : zero;
+  const Lanes inv_h = one / (h > zero ? h : one);
+  for (int j = 0; j < n_max; ++j)
+    for (int a = 0; a < D; ++a) q[j][a] *= inv_h;
+  if (options.weight != WeightKind::uniform) {  // squared from its root, as the QR path's rows are weighted
+    const double param = effective_weight_param(options);
+    for (int j = 0; j < n_max; ++j)
+      for (int l = 0; l < L; ++l) {
+        if (w[j][l] == 0.0) continue;
+        double r2 = 0.0;
+        for (int a = 0; a < D; ++a) r2 += q[j][a][l] * q[j][a][l];
+        const double sw = std::sqrt(kernel(options.weight, param, std::sqrt(r2)));
+        w[j][l] = sw * sw;
+      }
+  }
+  auto monomials_at = [&](int j, Lanes (&phi)[M + 1]) {
+    phi[0] = one;
+    LPM_UNROLL
+    for (int k = 1; k <= M; ++k) phi[k] = phi[products.parent[k]] * q[j][products.axis[k]];
+  };
+  Lanes G[T] = {};
+  for (int j = 0; j < n_max; ++j) {
+    Lanes phi[M + 1];
+    monomials_at(j, phi);
+    LPM_UNROLL
+    for (int a = 0; a < M; ++a) {
+      const Lanes wa = w[j] * phi[a + 1];
+      LPM_UNROLL
+      for (int b = 0; b <= a; ++b) G[tri(a, b)] += wa * phi[b + 1];
+    }
+  }
+  Lanes d_max{};
+  for (int a = 0; a < M; ++a) d_max = G[tri(a, a)] > d_max ? G[tri(a, a)] : d_max;
+  const double tol = kNormalEquationsPivot * kNormalEquationsPivot;
+  LPM_UNROLL
+  for (int k = 0; k < M; ++k) {
+    const Lanes d = G[tri(k, k)];
+    ok = (ok > zero) & (d > tol * d_max) ? one : zero;
+    const Lanes safe = ok > zero ? d : one;
+    Lanes root;
+    for (int l = 0; l < L; ++l) root[l] = std::sqrt(safe[l]);
+    G[tri(k, k)] = root;
+    const Lanes inv = one / root;
+    for (int i = k + 1; i < M; ++i) G[tri(i, k)] *= inv;
+    for (int i = k + 1; i < M; ++i)
+      for (int j = k + 1; j <= i; ++j) G[tri(i, j)] -= G[tri(i, k)] * G[tri(j, k)];
+  }
+  unsigned done = 0;
+  for (int l = 0; l < L; ++l)
+    if (ok[l] > 0.0) done |= 1u << l;
+  if (done == 0) return 0;
+  double v[kBatchPoints][L];
+  for (std::size_t r = 0; r < solution_rows.size(); ++r) {
+    const int kr = solution_rows[r];
+    if (kr < 0 || kr >= M) continue;
+    // z = G^-1 e_kr = L^-T L^-1 e_kr.
+    Lanes z[M];
+    for (int i = 0; i < kr; ++i) z[i] = zero;
+    z[kr] = one / G[tri(kr, kr)];
+    for (int i = kr + 1; i < M; ++i) {
+      Lanes t = zero;
+      for (int j = kr; j < i; ++j) t -= G[tri(i, j)] * z[j];
+      z[i] = t / G[tri(i, i)];
+    }
+    for (int i = M - 1; i >= 0; --i) {
+      Lanes t = z[i];
+      for (int j = i + 1; j < M; ++j) t -= G[tri(j, i)] * z[j];
+      z[i] = t / G[tri(i, i)];
+    }
+    const int g = 1 + kr;
+    Lanes factor = zero + mono.factorial[g];
+    for (int e = 0; e < mono.degree[g]; ++e) factor *= inv_h;
+    for (int j = 0; j < n_max; ++j) {
+      Lanes phi[M + 1];
+      monomials_at(j, phi);
+      Lanes t = zero;
+      LPM_UNROLL
+      for (int a = 0; a < M; ++a) t += phi[a + 1] * z[a];
+      const Lanes out = w[j] * t * factor;
+      std::memcpy(v[j], &out, sizeof out);
+    }
+    for (int l = 0; l < L; ++l) {
+      if (!(done >> l & 1u)) continue;
+      double* row = batch.rows[l] + r * static_cast<std::size_t>(n[l]);
+      for (int j = 0; j < n[l]; ++j) row[j] = v[j][l];
+    }
+  }
+  return done;
+}
+
 template <int D, int F>
 NormalFit fit_normal_equations(int order, std::span<const Vec<D>> offsets, const WlsOptions& options,
                                std::span<const int> solution_rows, double* rows) {
@@ -333,6 +482,36 @@ bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, 
   }
   ++s.qr_fits;
   return fit_at_order_qr(s, offsets, order, first_degree, options, solution_rows, rows);
+}
+
+template <int D>
+unsigned fit_at_order_batch(FitScratch<D>& s, int order, FitBatch<D>& batch, const WlsOptions& options,
+                            std::span<const int> solution_rows) {
+  unsigned done = 0;
+  if constexpr (D == 1) {
+    switch (order) {
+      case 1: done = fit_batch_kernel<1, 1>(batch, options, solution_rows); break;
+      case 2: done = fit_batch_kernel<1, 2>(batch, options, solution_rows); break;
+      case 3: done = fit_batch_kernel<1, 3>(batch, options, solution_rows); break;
+      case 4: done = fit_batch_kernel<1, 4>(batch, options, solution_rows); break;
+      default: break;
+    }
+  } else if constexpr (D == 2) {
+    switch (order) {
+      case 1: done = fit_batch_kernel<2, 1>(batch, options, solution_rows); break;
+      case 2: done = fit_batch_kernel<2, 2>(batch, options, solution_rows); break;
+      case 3: done = fit_batch_kernel<2, 3>(batch, options, solution_rows); break;
+      default: break;
+    }
+  } else {
+    switch (order) {
+      case 1: done = fit_batch_kernel<3, 1>(batch, options, solution_rows); break;
+      case 2: done = fit_batch_kernel<3, 2>(batch, options, solution_rows); break;
+      default: break;
+    }
+  }
+  s.normal_equation_fits += std::popcount(done);
+  return done;
 }
 
 template <int D>
@@ -434,6 +613,8 @@ int fit_value(std::span<const Vec<D>> offsets, const WlsOptions& options, WlsWor
   template class WlsWorkspace<D>;                                                                            \
   template bool fit_at_order<D>(FitScratch<D>&, std::span<const Vec<D>>, int, int, const WlsOptions&,      \
                                 std::span<const int>, double*);                                              \
+  template unsigned fit_at_order_batch<D>(FitScratch<D>&, int, FitBatch<D>&, const WlsOptions&,            \
+                                          std::span<const int>);                                             \
   template void fit_linear_min_norm<D>(FitScratch<D>&, std::span<const Vec<D>>, const WlsOptions&,          \
                                        std::span<const int>, double*);                                       \
   template int fit_derivatives<D>(std::span<const Vec<D>>, const WlsOptions&, WlsWorkspace<D>&,              \

@@ -65,6 +65,31 @@ template <int D>
 bool fit_at_order(FitScratch<D>& s, std::span<const Vec<D>> offsets, int order, int first_degree,
                   const WlsOptions& options, std::span<const int> solution_rows, double* rows);
 
+// Up to kFitLanes stencils of one order, fitted together by fit_at_order_batch: lane l has n[l]
+// offsets, d[j][axis][l] for j < n[l] (the kernel scales them in place), and gets its rows at
+// rows[l] (row r from rows[l] + r n[l]).
+inline constexpr int kFitLanes = 8;
+inline constexpr int kBatchPoints = 32;
+// Whether fit_at_order_batch takes stencils of this order (at most 10 monomials).
+constexpr bool batch_fits(int dim, int order) { return order >= 1 && monomial_count(dim, order) <= 10; }
+
+template <int D>
+struct FitBatch {
+  alignas(64) double d[kBatchPoints][D][kFitLanes];
+  int n[kFitLanes];
+  double* rows[kFitLanes];
+  int lanes = 0;
+};
+
+// fit_at_order (first degree 1) on a batch, vectorised across its lanes (rows with a solution
+// index >= M untouched). The normal equations without pivoting, so results agree with
+// fit_at_order to round-off, not bit for bit. Returns the lanes done; the others (a small pivot,
+// more than kBatchPoints points, fewer points than monomials, or an order with more than 10
+// monomials: none done) are untouched and need fit_at_order.
+template <int D>
+unsigned fit_at_order_batch(FitScratch<D>& s, int order, FitBatch<D>& batch, const WlsOptions& options,
+                            std::span<const int> solution_rows);
+
 // Minimum-norm linear fit, for point sets that cannot support any full-rank fit: output row r
 // is first derivative solution_rows[r], left untouched when that index is >= D.
 template <int D>

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <stdexcept>
 #include <string>
@@ -47,20 +48,23 @@ struct Rule {
   double cos_cone = 0.0;
 };
 
+// Both tests are evaluated without branches (& instead of &&, signs from comparisons): the
+// candidates' signs are close to random, so branches on them are mispredicted half the time.
 template <int D>
 bool eligible(const Rule& rule, const Vec<D>& d, double r) {
   if (rule.central) return true;
   const double along = rule.side * d[rule.axis];
-  return along > kSignTolerance * r && along >= (rule.cos_cone - kSignTolerance) * r;
+  return (along > kSignTolerance * r) & (along >= (rule.cos_cone - kSignTolerance) * r);
 }
 
 // Sign pattern (-, 0, +) of the offsets across the axis (all components for central).
 template <int D>
 int group_of(const Rule& rule, const Vec<D>& d, double r) {
   int g = 0;
+  const double t = kSignTolerance * r;
   for (int a = 0; a < D; ++a) {
     if (!rule.central && a == rule.axis) continue;
-    const int s = d[a] > kSignTolerance * r ? 2 : d[a] < -kSignTolerance * r ? 0 : 1;
+    const int s = 1 + static_cast<int>(d[a] > t) - static_cast<int>(d[a] < -t);
     g = 3 * g + s;
   }
   return g;
@@ -83,12 +87,15 @@ void order_by_round(WlsWorkspace<D>& ws, const Rule& rule) {
   std::array<int, 27> group_size{};
   int count = 0, rounds = 0;
   for (int k = 0; k < n; ++k) {
-    if (!eligible(rule, c[k].d, c[k].r)) continue;
-    const int rank = group_size[group_of(rule, c[k].d, c[k].r)]++;
+    // Written for every candidate, kept (count advanced) only for the eligible ones.
+    const int in = static_cast<int>(eligible(rule, c[k].d, c[k].r));
+    const int g = group_of(rule, c[k].d, c[k].r);
+    const int rank = group_size[g];
+    group_size[g] = rank + in;
     w.eligible[count] = k;
     w.eligible_rank[count] = rank;
-    ++count;
-    rounds = std::max(rounds, rank + 1);
+    count += in;
+    rounds = std::max(rounds, in * (rank + 1));
   }
   w.n_eligible = count;
   // Counting sort by round keeps distance order within a round.
@@ -235,8 +242,21 @@ void check_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
       throw std::invalid_argument("build_operators: neighbour index " + std::to_string(*it) + " out of range");
 }
 
-// Rows of queries [first, last) into `sets` (offsets from 0), reusing their storage. Never throws
-// for checked inputs, so it may run inside a parallel region.
+// What build_range holds for one query of a block until the block's fits are done.
+struct PendingRows {
+  std::vector<Index> neighbors;
+  std::vector<double> weights;
+  int order = 0;
+  bool batched = false;  // waiting for the batched fit of its first stencil
+};
+
+// Rows of queries [first, last) into `sets` (offsets from 0), reusing their storage. Queries go
+// in blocks of kFitLanes: each query's candidates are gathered once and every set's first stencil
+// chosen (the requested order, the first growth attempt with at least the minimum of points:
+// what fit_query fits first); those stencils are fitted together by fit_at_order_batch, and a
+// query whose batched fit is not done (a small pivot) takes the full path of fit_query (pivoted
+// normal equations, QR, growth, lower orders) as it would alone. Never throws for checked inputs, so it may run inside
+// a parallel region.
 template <int D>
 void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
                  std::span<const WlsOptions> per_stencil, std::size_t first, std::size_t last,
@@ -267,25 +287,203 @@ void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
   w.offsets.reserve(max_stencil_size<D>());
   w.chosen.reserve(max_stencil_size<D>());
   w.rows.reserve(static_cast<std::size_t>(max_stencil_size<D>()) * derivative_row_count(D, true));
-  for (std::size_t i = first; i < last; ++i) {
-    std::size_t coincident = 0;
-    gather(ws, positions, neighbors, box, i, coincident);
-    for (std::size_t s = 0; s < sets.size(); ++s) {
+  const std::size_t n_sets = sets.size();
+  std::vector<std::unique_ptr<FitBatch<D>>> batches(n_sets);
+  for (auto& b : batches) b = std::make_unique<FitBatch<D>>();
+  std::vector<std::array<PendingRows, kFitLanes>> pending(n_sets);
+  std::array<std::size_t, kFitLanes> coincident{};
+  auto rows_of = [&](std::size_t s) {
+    return std::span<const int>(solution_rows[s].data(), static_cast<std::size_t>(sets[s].n_rows));
+  };
+  // The full path for query i and set s (candidates gathered), into `into`.
+  auto fit_alone = [&](std::size_t s, PendingRows& into) {
+    const std::int64_t normal_before = w.fit.normal_equation_fits, qr_before = w.fit.qr_fits;
+    into.order = fit_query(ws, per_stencil[s], rows_of(s));
+    sets[s].normal_equation_fits += w.fit.normal_equation_fits - normal_before;
+    sets[s].qr_fits += w.fit.qr_fits - qr_before;
+    into.neighbors.clear();
+    for (const int k : w.chosen) into.neighbors.push_back(w.candidates[k].j);
+    into.weights.assign(w.rows.begin(), w.rows.end());
+    into.batched = false;
+  };
+  for (std::size_t block = first; block < last; block += kFitLanes) {
+    const int lanes = static_cast<int>(std::min<std::size_t>(kFitLanes, last - block));
+    for (int l = 0; l < lanes; ++l) {
+      coincident[l] = 0;
+      gather(ws, positions, neighbors, box, block + l, coincident[l]);
+      for (std::size_t s = 0; s < n_sets; ++s) {
+        const WlsOptions& o = per_stencil[s];
+        PendingRows& pr = pending[s][l];
+        // The first growth attempt with enough points, the one fit_query would fit first.
+        std::array<Attempt, 3> tries;
+        const int n_tries = attempts(o, tries);
+        const int minimum = stencil_minimum(D, o.order);
+        int t = 0;
+        for (; t < n_tries; ++t) {
+          select(ws, o, o.order, tries[t]);
+          if (static_cast<int>(w.chosen.size()) >= minimum) break;
+        }
+        const int n = static_cast<int>(w.chosen.size());
+        if (!batch_fits(D, o.order) || t == n_tries || n > kBatchPoints) {
+          fit_alone(s, pr);
+          continue;
+        }
+        FitBatch<D>& b = *batches[s];
+        pr.neighbors.clear();
+        for (int k = 0; k < n; ++k) {
+          const Candidate<D>& c = w.candidates[w.chosen[k]];
+          pr.neighbors.push_back(c.j);
+          for (int a = 0; a < D; ++a) b.d[k][a][l] = c.d[a];
+        }
+        pr.weights.assign(static_cast<std::size_t>(sets[s].n_rows) * n, 0.0);
+        pr.order = o.order;
+        pr.batched = true;
+        b.n[l] = n;
+        b.rows[l] = pr.weights.data();
+      }
+    }
+    for (std::size_t s = 0; s < n_sets; ++s) {
+      FitBatch<D>& b = *batches[s];
+      b.lanes = lanes;
+      for (int l = 0; l < lanes; ++l)
+        if (!pending[s][l].batched) b.n[l] = 0;  // not a lane of this batch
+      const std::int64_t normal_before = w.fit.normal_equation_fits;
+      const unsigned done = fit_at_order_batch(w.fit, per_stencil[s].order, b, per_stencil[s], rows_of(s));
+      sets[s].normal_equation_fits += w.fit.normal_equation_fits - normal_before;
+      for (int l = 0; l < lanes; ++l) {
+        if (!pending[s][l].batched || (done >> l & 1u)) continue;
+        std::size_t ignored = 0;
+        gather(ws, positions, neighbors, box, block + l, ignored);
+        fit_alone(s, pending[s][l]);
+      }
+    }
+    for (std::size_t s = 0; s < n_sets; ++s) {
       auto& ops = sets[s];
-      ops.coincident_ignored += coincident;
-      const std::span<const int> rows(solution_rows[s].data(), static_cast<std::size_t>(ops.n_rows));
-      const std::int64_t normal_before = w.fit.normal_equation_fits, qr_before = w.fit.qr_fits;
-      ops.order_used.push_back(static_cast<std::int8_t>(fit_query(ws, per_stencil[s], rows)));
-      ops.normal_equation_fits += w.fit.normal_equation_fits - normal_before;
-      ops.qr_fits += w.fit.qr_fits - qr_before;
-      for (const int k : w.chosen) ops.neighbors.push_back(w.candidates[k].j);
-      ops.weights.insert(ops.weights.end(), w.rows.begin(), w.rows.end());
-      ops.offsets.push_back(static_cast<Index>(ops.neighbors.size()));
+      for (int l = 0; l < lanes; ++l) {
+        const PendingRows& pr = pending[s][l];
+        ops.coincident_ignored += coincident[l];
+        ops.order_used.push_back(static_cast<std::int8_t>(pr.order));
+        ops.neighbors.insert(ops.neighbors.end(), pr.neighbors.begin(), pr.neighbors.end());
+        ops.weights.insert(ops.weights.end(), pr.weights.begin(), pr.weights.end());
+        ops.offsets.push_back(static_cast<Index>(ops.neighbors.size()));
+      }
     }
   }
 }
 
+// The weights of queries [first, last) of `sets` refitted at `positions` on their own points and
+// orders; returns the fits that are rank-deficient there (their rows are left zero).
+template <int D>
+std::int64_t refit_range(std::span<const Vec<D>> positions, const Box<D>& box, std::span<const WlsOptions> per_stencil,
+                         std::vector<WlsOperators<D>>& sets, std::size_t first, std::size_t last, WlsWorkspace<D>& ws,
+                         std::vector<std::array<std::int64_t, 2>>& fits) {
+  auto& w = ws.impl();
+  w.offsets.reserve(max_stencil_size<D>());
+  auto batch = std::make_unique<FitBatch<D>>();
+  std::int64_t failed = 0;
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    auto& ops = sets[s];
+    const WlsOptions& o = per_stencil[s];
+    std::array<int, 9> solution_rows;
+    std::array<std::int8_t, 9> row;
+    const int n_rows = row_layout<D>(o, row, solution_rows);
+    const std::span<const int> rows(solution_rows.data(), static_cast<std::size_t>(n_rows));
+    const std::int64_t normal_before = w.fit.normal_equation_fits, qr_before = w.fit.qr_fits;
+    // Stencils of one order wait in lanes for a batched fit; what it leaves goes to the scalar fit.
+    std::array<std::size_t, kFitLanes> lane_query{};
+    int& lanes = batch->lanes;
+    int lane_order = 0;
+    auto offsets_of = [&](std::size_t i) {
+      w.offsets.clear();
+      for (const Index j : ops.neighbors_of(i)) w.offsets.push_back(box.displacement(positions[i], positions[j]));
+      return std::span<const Vec<D>>(w.offsets);
+    };
+    auto scalar_fit = [&](std::span<const Vec<D>> d, int p, double* out) {
+      if (!fit_at_order(w.fit, d, p, 1, o, rows, out)) {
+        std::fill(out, out + d.size() * n_rows, 0.0);
+        ++failed;
+      }
+    };
+    auto flush = [&]() {
+      const unsigned done = fit_at_order_batch(w.fit, lane_order, *batch, o, rows);
+      for (int l = 0; l < lanes; ++l)
+        if (!(done >> l & 1u)) scalar_fit(offsets_of(lane_query[l]), lane_order, batch->rows[l]);
+      lanes = 0;
+    };
+    lanes = 0;
+    for (std::size_t i = first; i < last; ++i) {
+      const auto nb = ops.neighbors_of(i);
+      double* out = ops.weights.data() + static_cast<std::size_t>(ops.offsets[i]) * n_rows;
+      std::fill(out, out + nb.size() * n_rows, 0.0);
+      if (nb.empty()) continue;
+      const int p = ops.order_used[i];
+      if (p >= 1 && nb.size() <= static_cast<std::size_t>(kBatchPoints)) {
+        if (lanes > 0 && p != lane_order) flush();
+        const Vec<D> xi = positions[i];
+        for (std::size_t k = 0; k < nb.size(); ++k) {
+          const Vec<D> d = box.displacement(xi, positions[nb[k]]);
+          for (int a = 0; a < D; ++a) batch->d[k][a][lanes] = d[a];
+        }
+        lane_query[lanes] = i;
+        batch->n[lanes] = static_cast<int>(nb.size());
+        batch->rows[lanes] = out;
+        lane_order = p;
+        if (++lanes == kFitLanes) flush();
+        continue;
+      }
+      if (p == 0)
+        fit_linear_min_norm(w.fit, offsets_of(i), o, rows, out);
+      else
+        scalar_fit(offsets_of(i), p, out);
+    }
+    if (lanes > 0) flush();
+    fits[s][0] += w.fit.normal_equation_fits - normal_before;
+    fits[s][1] += w.fit.qr_fits - qr_before;
+  }
+  return failed;
+}
+
 }  // namespace
+
+template <int D>
+std::int64_t refit_operator_sets(std::span<const Vec<D>> positions, const Box<D>& box,
+                                 std::span<const WlsOptions> per_stencil, std::vector<WlsOperators<D>>& sets,
+                                 OperatorBuildScratch<D>& scratch) {
+  if (per_stencil.size() != sets.size()) throw std::invalid_argument("refit_operator_sets: one option set per operator set");
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    validate(per_stencil[s], D);
+    std::array<int, 9> solution_rows;
+    std::array<std::int8_t, 9> row;
+    if (row_layout<D>(per_stencil[s], row, solution_rows) != sets[s].n_rows || row != sets[s].row ||
+        sets[s].size() != sets[0].size())
+      throw std::invalid_argument("refit_operator_sets: the options are not those the sets were built with");
+    for (const Index j : sets[s].neighbors)
+      if (j < 0 || static_cast<std::size_t>(j) >= positions.size())
+        throw std::invalid_argument("refit_operator_sets: stencil point " + std::to_string(j) + " out of range");
+  }
+  if (sets.empty()) return 0;
+  const std::size_t n = sets[0].size();
+  if (n > positions.size()) throw std::invalid_argument("refit_operator_sets: more queries than positions");
+  const int threads = threads_for(n);
+  if (scratch.workspaces.size() < static_cast<std::size_t>(threads)) scratch.workspaces.resize(threads);
+  // [thread][set] = {normal-equation fits, QR fits}
+  std::vector<std::vector<std::array<std::int64_t, 2>>> fits(threads, std::vector<std::array<std::int64_t, 2>>(sets.size()));
+  std::int64_t failed = 0;
+#pragma omp parallel num_threads(threads) reduction(+ : failed) if (threads > 1)
+  {
+    const int t = thread_index();
+    const auto [first, last] = part_range(n, t, thread_count());
+    failed += refit_range<D>(positions, box, per_stencil, sets, first, last, scratch.workspaces[t], fits[t]);
+  }
+  for (std::size_t s = 0; s < sets.size(); ++s) {
+    sets[s].normal_equation_fits = sets[s].qr_fits = 0;
+    for (int t = 0; t < threads; ++t) {
+      sets[s].normal_equation_fits += fits[t][s][0];
+      sets[s].qr_fits += fits[t][s][1];
+    }
+  }
+  return failed;
+}
 
 template <int D>
 std::vector<WlsOperators<D>> build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors,
@@ -449,6 +647,8 @@ void apply_all(const WlsOperators<D>& ops, std::span<const double> f, std::span<
   template void build_operator_sets<D>(std::span<const Vec<D>>, const NeighborList&, const Box<D>&,             \
                                        std::span<const WlsOptions>, std::vector<WlsOperators<D>>&,              \
                                        OperatorBuildScratch<D>&);                                                  \
+  template std::int64_t refit_operator_sets<D>(std::span<const Vec<D>>, const Box<D>&, std::span<const WlsOptions>, \
+                                               std::vector<WlsOperators<D>>&, OperatorBuildScratch<D>&);      \
   template void append_rows<D>(WlsOperators<D>&, const WlsOperators<D>&);                                  \
   template std::array<std::size_t, 5> count_orders<D>(const WlsOperators<D>&);                             \
   template void apply<D>(const WlsOperators<D>&, Derivative, std::span<const double>, std::span<double>); \

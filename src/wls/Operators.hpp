@@ -17,6 +17,11 @@
 //      Order 0 is the minimum-norm linear fit (Fit.hpp), or an empty row when no point is eligible.
 //   order_used records the order obtained per particle; count_orders() tallies it.
 //
+// Fits: each block of 8 queries has the first stencils of a set (requested order, first growth
+// attempt) fitted together (fit_at_order_batch, FitCore.hpp: SIMD lanes across queries, unpivoted
+// normal equations); a query whose batched fit is not done takes the path of steps 1-4 alone.
+// Lanes are independent, so a query's weights do not depend on the others of its block.
+//
 // Threads: build_operator_sets into an OperatorBuildScratch cuts the queries into one range per
 // OpenMP thread, each built with its own workspace into its own part, then copied into place.
 // A query's rows depend only on its own candidates, so the result is bit-identical for any
@@ -144,6 +149,20 @@ template <int D>
 void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& neighbors, const Box<D>& box,
                          std::span<const WlsOptions> per_stencil, std::vector<WlsOperators<D>>& sets,
                          OperatorBuildScratch<D>& scratch);
+
+// Refits every query's weights at `positions` (the sets' index space: fluid then images) on the
+// points and at the order of the sets' build (built with per_stencil), so that the stencils' membership
+// is kept and only the weights follow the particles: at the build's positions the weights are the
+// build's (bit for bit where the build fitted its first stencil in a batch, to round-off where it
+// grew the stencil or lowered the order). Threaded like the build, bit-identical for any thread
+// count. Returns the number
+// of fits rank-deficient at their order on the new positions (their rows are zero: the caller
+// rebuilds). Throws std::invalid_argument when the options do not match the sets or a point is out
+// of range.
+template <int D>
+std::int64_t refit_operator_sets(std::span<const Vec<D>> positions, const Box<D>& box,
+                                 std::span<const WlsOptions> per_stencil, std::vector<WlsOperators<D>>& sets,
+                                 OperatorBuildScratch<D>& scratch);
 
 // x+, x-, y+, y-, z+, z- (the first 2 dim of them) of one_sided or upwind_biased kind.
 std::vector<Stencil> one_sided_stencils(int dim, StencilKind kind = StencilKind::one_sided);

@@ -19,8 +19,8 @@ set_tests_properties(conservation_totals PROPERTIES LABELS fast)
 add_test(NAME lpm_restart COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_restart.py $<TARGET_FILE:lpm>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(lpm_restart PROPERTIES LABELS fast)
-# scheme.operator_reuse: reuse decided by the bound, its error on the pulse and the disk, the
-# same bits on two threads, refused where it does not apply.
+# scheme.operator_reuse and scheme.stencil_reuse: reuse decided by the bound, the error on the
+# pulse and the disk, the same bits on two threads, refused where they do not apply.
 add_test(NAME operator_reuse COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/test_operator_reuse.py $<TARGET_FILE:lpm>
          ${PROJECT_SOURCE_DIR})
 set_tests_properties(operator_reuse PROPERTIES LABELS fast)

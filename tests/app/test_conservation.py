@@ -41,6 +41,7 @@ CASES = {
     "noh_2d": (["particles.spacing=0.04"], ROUND_OFF),
     "sedov_2d": (["particles.spacing=0.04"], ROUND_OFF),
     "liquid_disk_2d": (["particles.spacing=0.05"], ROUND_OFF),
+    "rotating_liquid_disk_2d": (["particles.spacing=0.1", "time.end_time=0.1", "output.times=[0.1]"], ROUND_OFF),
     "vacuum_ball_3d": (["particles.spacing=0.2"], ROUND_OFF),
     "kelvin_helmholtz_2d": (["particles.spacing=0.03125", "time.end_time=0.5"], ROUND_OFF),
     "vacuum_ball_spherical_1d": (["particles.spacing=0.01"], 0.031 * 1.2),

@@ -97,6 +97,12 @@ with tempfile.TemporaryDirectory() as tmp:
          ["particles.spacing=0.05", "time.end_time=0.004", "scheme.form=particle", "scheme.operator_reuse=0.1"], None, True),
         ("pulse_1d_particle_reuse", "gaussian_pulse_1d.toml",
          ["particles.spacing=0.01", "scheme.operator_reuse=0.05"], None, True),
+        # scheme.stencil_reuse: the restart builds the last build's stencils again and refits them at
+        # the restored positions (the disk keeps its first stencils; the pulse re-chooses them often).
+        ("disk_2d_particle_stencils", "liquid_disk_2d.toml",
+         ["particles.spacing=0.05", "time.end_time=0.004", "scheme.form=particle", "scheme.stencil_reuse=0.1"], None, True),
+        ("pulse_1d_particle_stencils", "gaussian_pulse_1d.toml",
+         ["particles.spacing=0.01", "scheme.stencil_reuse=0.05"], None, True),
         ("sod_3d_pairs", "sod_3d.toml", ["particles.spacing=0.04", "time.end_time=0.1", "output.times=[0.05, 0.1]"], 3, True),
         ("sod_2d_pairs_arkode", "sod_2d.toml", ["particles.spacing=0.02", "time.integrator=arkode"], None, True),
         ("sound_2d_particle_arkode", "sound_wave_2d.toml",

@@ -187,4 +187,12 @@ TEST_CASE("implicit ARKODE keys are validated", "[config]") {
   const std::string orphan = error_of(with("stepper = \"ark_imex\"\nimplicit_table = \"SDIRK_2_1_2\""));
   CHECK_THAT(orphan, Catch::Contains("implicit_table"));
   CHECK_THAT(orphan, Catch::Contains("no explicit partner"));
+
+  // ARKODE's stepper and table given to the native stepper are errors, not silently ignored.
+  for (const std::string line : {"stepper = \"ark_imex\"", "table = \"SSP_RK3\""}) {
+    const std::string native = error_of(replace(kValid, "cfl = 0.5\n", "cfl = 0.5\n" + line + "\n"));
+    CHECK_THAT(native, Catch::Contains("p.toml:"));
+    CHECK_THAT(native, Catch::Contains(line.substr(0, line.find(' '))));
+    CHECK_THAT(native, Catch::Contains("time.integrator = \"arkode\""));
+  }
 }

@@ -21,6 +21,7 @@
 #include <limits>
 #include <numbers>
 #include <sstream>
+#include <utility>
 
 namespace lpm {
 
@@ -231,7 +232,8 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
     fs.eos = read_eos(f.required_table("eos"));
     const Section initial = f.required_table("initial");
     fs.kind = initial.choice("kind", problem_kind_names(), "Initial condition (problem generator).");
-    fs.initial = find_problem_kind(fs.kind)->read(initial, KindInput{dim, p.geometry_alpha, fs.eos});
+    fs.initial = find_problem_kind(fs.kind)->read(
+        initial, KindInput{dim, p.geometry_alpha, fs.eos, &fs.geometry, p.free_surface, p.vacuum_pressure});
     fs.lattice = p.particles.lattice;
     fs.spacing = p.particles.spacing;
     p.fluids.push_back(std::move(fs));
@@ -271,16 +273,24 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
   sch.require(p.scheme.neighbor_skin >= 0.0 && p.scheme.neighbor_skin <= 2.0, kNeighborSkinKey.key,
               "must be in [0, 2]");
   p.scheme.surface_closure = sch.boolean(kSurfaceClosureKey.key, false, kSurfaceClosureKey.doc);
-  p.scheme.operator_reuse = sch.number(kOperatorReuseKey.key, 0.0, kOperatorReuseKey.doc);
-  sch.require(p.scheme.operator_reuse >= 0.0 && p.scheme.operator_reuse <= 1.0, kOperatorReuseKey.key,
-              "must be in [0, 1] (local spacings)");
+  // The particle form's reuse bounds (NativeStepper): local spacings, native stepper only (below).
+  const std::pair<const KeyDoc*, double*> reuse_bounds[] = {{&kOperatorReuseKey, &p.scheme.operator_reuse},
+                                                            {&kStencilReuseKey, &p.scheme.stencil_reuse}};
+  for (const auto& [key, bound] : reuse_bounds) {
+    *bound = sch.number(key->key, 0.0, key->doc);
+    sch.require(*bound >= 0.0 && *bound <= 1.0, key->key, "must be in [0, 1] (local spacings)");
+  }
+  if (p.scheme.stencil_reuse > 0.0)
+    sch.require(p.scheme.operator_reuse == 0.0, kStencilReuseKey.key,
+                "excludes scheme.operator_reuse (keep the operators or refit them, not both)");
 
   const Section tim = root.required_table("time");
   p.time.integrator = tim.choice("integrator", integrator_names(), "native", "Time integrator.");
-  if (p.scheme.operator_reuse > 0.0)
-    sch.require(p.scheme.form == "particle" && p.time.integrator == "native", kOperatorReuseKey.key,
-                "belongs to the particle form under the native stepper (scheme.form = \"particle\", "
-                "time.integrator = \"native\"): the other forms and ARKODE rebuild their geometry themselves");
+  for (const auto& [key, bound] : reuse_bounds)
+    if (*bound > 0.0)
+      sch.require(p.scheme.form == "particle" && p.time.integrator == "native", key->key,
+                  "belongs to the particle form under the native stepper (scheme.form = \"particle\", "
+                  "time.integrator = \"native\"): the other forms and ARKODE rebuild their geometry themselves");
   p.time.end_time = tim.number("end_time", "Final time.");
   tim.require(p.time.end_time > 0, "end_time", "must be > 0");
   p.time.cfl = tim.number(kCflKey.key, 0.5, kCflKey.doc);
@@ -351,6 +361,10 @@ ProblemSpec read_problem_text(const std::string& path, const std::string& text,
                 fmt::format("must be > 0 (time.stepper = \"ark_implicit\" or \"ark_imex\"), got {}", p.time.cfl));
   else
     tim.require(p.time.cfl > 0 && p.time.cfl <= 1.0, kCflKey.key, fmt::format("must be in (0, 1], got {}", p.time.cfl));
+  // The integrator options are ARKODE's: given to the native stepper they would be ignored silently.
+  for (const KeyDoc* key : {&kArkodeStepperKey, &kArkodeTableKey})
+    tim.require(!tim.has(key->key) || p.time.integrator == "arkode", key->key,
+                "is read only with time.integrator = \"arkode\" (the native stepper has its own scheme)");
   tim.require(!tim.has(kArkodeImplicitTableKey.key) || implicit, kArkodeImplicitTableKey.key,
               "is read only with time.integrator = \"arkode\" and time.stepper = \"ark_implicit\" or \"ark_imex\"");
   tim.require(!tim.has(kArkodeLinearSolverKey.key) || implicit, kArkodeLinearSolverKey.key,

@@ -46,6 +46,7 @@ struct SchemeSpec {
   double neighbor_skin = 0.2;      // conservative form, 2D/3D: skin of the reused candidate lists (3D default 0)
   bool surface_closure = false;    // conservative form, 2D/3D: close the faces inside free surfaces
   double operator_reuse = 0.0;     // particle form, native: reuse the geometry within this many spacings
+  double stencil_reuse = 0.0;      // particle form, native: keep the stencils within this many spacings, refit weights
   long order = 2;        // arkode: spatial order 1..4
   bool limited = false;  // arkode: limited upwind derivatives
 };
