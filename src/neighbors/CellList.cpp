@@ -2,6 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+
+#include "geometry/Threads.hpp"
 
 namespace lpm {
 namespace {
@@ -13,16 +16,33 @@ struct Extent {
   double scale;  // magnitude of the coordinates involved, for search_slack
 };
 
-// Bounding box of the sources on open axes, the box itself on periodic ones.
+// Bounding box of the sources on open axes, the box itself on periodic ones: one pass over the
+// points, each thread's range reduced alone and then together (min and max are exact, so any
+// split gives the same box).
 template <int D>
 Extent<D> search_extent(std::span<const Vec<D>> sources, const Box<D>& box) {
   Extent<D> e{box.lo, box.hi, 0.0};
-  for (int k = 0; k < D; ++k) {
-    if (box.periodic[k] || sources.empty()) continue;
-    e.lo[k] = e.hi[k] = sources[0][k];
-    for (const auto& x : sources) {
-      e.lo[k] = std::min(e.lo[k], x[k]);
-      e.hi[k] = std::max(e.hi[k], x[k]);
+  if (!sources.empty()) {
+    Vec<D> lo = sources[0], hi = sources[0];
+    const auto n = static_cast<std::int64_t>(sources.size());
+#pragma omp parallel if (n >= kMinParallelParticles)
+    {
+      Vec<D> l = sources[0], h = sources[0];
+      const auto [first, last] = part_range(sources.size(), thread_index(), thread_count());
+      for (std::size_t i = first; i < last; ++i) {
+        l = l.cwiseMin(sources[i]);
+        h = h.cwiseMax(sources[i]);
+      }
+#pragma omp critical(lpm_search_extent)
+      {
+        lo = lo.cwiseMin(l);
+        hi = hi.cwiseMax(h);
+      }
+    }
+    for (int k = 0; k < D; ++k) {
+      if (box.periodic[k]) continue;
+      e.lo[k] = lo[k];
+      e.hi[k] = hi[k];
     }
   }
   e.scale = std::max(e.lo.cwiseAbs().maxCoeff(), e.hi.cwiseAbs().maxCoeff());
@@ -106,31 +126,53 @@ void CellList<D>::build(std::span<const Vec<D>> sources, const Box<D>& box, doub
   }
   const std::size_t n_cells = stride;
 
-  // Counting sort by cell; stable, so each cell keeps ascending source indices.
-  cell_start_.assign(n_cells + 1, 0);
-  cell_of_.resize(sources.size());
-  for (std::size_t i = 0; i < sources.size(); ++i) {
-    const auto c = cell_coordinate(sources[i]);
-    std::size_t cell = 0;
-    for (int k = 0; k < D; ++k) {
-      const double last = static_cast<double>(grid_.cells_along[k] - 1);
-      cell += static_cast<std::size_t>(std::clamp(c[k], 0.0, last)) * stride_[k];
+  // Counting sort by cell; stable, so each cell keeps ascending source indices. With threads,
+  // each counts and scatters its own contiguous range of sources, and its slots in a cell follow
+  // those of the lower ranges: the same arrays as one thread lays out.
+  const std::size_t n = sources.size();
+  cell_of_.resize(n);
+  sorted_position_.resize(n);
+  sorted_index_.resize(n);
+  const int threads = threads_for(n);
+  thread_next_.assign(static_cast<std::size_t>(threads) * n_cells, 0);
+  cell_start_.resize(n_cells + 1);
+#pragma omp parallel num_threads(threads) if (threads > 1)
+  {
+    const int t = thread_index();
+    const auto [first, last] = part_range(n, t, thread_count());
+    Index* next = thread_next_.data() + static_cast<std::size_t>(t) * n_cells;
+    for (std::size_t i = first; i < last; ++i) {
+      const auto c = cell_coordinate(sources[i]);
+      std::size_t cell = 0;
+      for (int k = 0; k < D; ++k) {
+        const double top = static_cast<double>(grid_.cells_along[k] - 1);
+        cell += static_cast<std::size_t>(std::clamp(c[k], 0.0, top)) * stride_[k];
+      }
+      cell_of_[i] = cell;
+      ++next[cell];
     }
-    cell_of_[i] = cell;
-    ++cell_start_[cell + 1];
+#pragma omp barrier
+#pragma omp single
+    {
+      // Counts become each range's first slot in each cell.
+      Index start = 0;
+      for (std::size_t c = 0; c < n_cells; ++c) {
+        cell_start_[c] = start;
+        for (int u = 0; u < threads; ++u) {
+          Index& slot = thread_next_[static_cast<std::size_t>(u) * n_cells + c];
+          const Index count = slot;
+          slot = start;
+          start += count;
+        }
+      }
+      cell_start_[n_cells] = start;
+    }
+    for (std::size_t i = first; i < last; ++i) {
+      const Index slot = next[cell_of_[i]]++;
+      sorted_position_[slot] = box.wrap(sources[i]);
+      sorted_index_[slot] = static_cast<Index>(i);
+    }
   }
-  for (std::size_t c = 0; c < n_cells; ++c) cell_start_[c + 1] += cell_start_[c];
-
-  sorted_position_.resize(sources.size());
-  sorted_index_.resize(sources.size());
-  for (std::size_t i = 0; i < sources.size(); ++i) {
-    const Index slot = cell_start_[cell_of_[i]]++;
-    sorted_position_[slot] = box.wrap(sources[i]);
-    sorted_index_[slot] = static_cast<Index>(i);
-  }
-  // The fill advanced each start to the next cell's start: shift back.
-  for (std::size_t c = n_cells; c > 0; --c) cell_start_[c] = cell_start_[c - 1];
-  cell_start_[0] = 0;
 }
 
 // Floor of the cell coordinate along each axis (unclamped), periodic axes wrapped first.

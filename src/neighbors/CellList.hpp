@@ -80,6 +80,7 @@ class CellList {
   std::vector<Vec<D>> sorted_position_;  // wrapped on periodic axes, like the kd-tree's points
   std::vector<Index> sorted_index_;
   std::vector<std::size_t> cell_of_;  // scratch for build()
+  std::vector<Index> thread_next_;    // scratch for build(): each thread range's next slot per cell
 };
 
 template <int D>

@@ -232,9 +232,11 @@ void check_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
   const auto begin = neighbors.indices.begin() + neighbors.offsets[first];
   const auto end = neighbors.indices.begin() + neighbors.offsets[last];
   Index lo = 0, hi = 0;
-  for (auto it = begin; it != end; ++it) {
-    lo = std::min(lo, *it);
-    hi = std::max(hi, *it);
+  const std::int64_t count = end - begin;
+#pragma omp parallel for reduction(min : lo) reduction(max : hi) schedule(static) if (count >= 64 * kMinParallelParticles)
+  for (std::int64_t k = 0; k < count; ++k) {
+    lo = std::min(lo, begin[k]);
+    hi = std::max(hi, begin[k]);
   }
   if (lo >= 0 && static_cast<std::size_t>(hi) < positions.size()) return;
   for (auto it = begin; it != end; ++it)
@@ -547,6 +549,8 @@ void build_operator_sets(std::span<const Vec<D>> positions, const NeighborList& 
         len += scratch.parts[u][s].neighbors.size();
       }
       ops.offsets.resize(n + 1);
+      ops.neighbors.clear();  // no stale contents to move if the buffers must grow
+      ops.weights.clear();
       ops.neighbors.resize(len);
       ops.weights.resize(len * static_cast<std::size_t>(ops.n_rows));
       ops.order_used.resize(n);

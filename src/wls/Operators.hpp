@@ -37,6 +37,7 @@
 #include <vector>
 
 #include "geometry/Box.hpp"
+#include "geometry/NoInitVector.hpp"
 #include "geometry/Vec.hpp"
 #include "neighbors/NeighborList.hpp"
 #include "wls/Fit.hpp"
@@ -89,8 +90,8 @@ struct WlsOperators {
   // Query i uses neighbors[offsets[i] .. offsets[i+1]); its weights are the n_rows x len block
   // starting at weights[offsets[i] * n_rows], row-major (one contiguous row per derivative).
   std::vector<Index> offsets{0};
-  std::vector<Index> neighbors;
-  std::vector<double> weights;
+  NoInitVector<Index> neighbors;
+  NoInitVector<double> weights;
   std::vector<std::int8_t> order_used;
   std::size_t coincident_ignored = 0;  // candidate pairs dropped as duplicate positions
   // Full-rank fits tried (every order and stencil growth) by the normal equations, and those

@@ -15,7 +15,7 @@ using namespace lpm::test;
 
 namespace {
 
-double largest(const std::vector<double>& v) {
+double largest(std::span<const double> v) {
   double m = 0.0;
   for (const double x : v) m = std::max(m, std::abs(x));
   return m;
