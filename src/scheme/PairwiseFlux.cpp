@@ -48,6 +48,8 @@ bool valid(const Eos& eos, const FaceState& s) { return is_valid_state(eos, s.P,
 // below the tolerance times the band's open faces (2-norm, each component).
 constexpr int kClosureIterations = 200;
 constexpr double kClosureTolerance = 1e-6;
+// The band entries of one partial sum in the closure's conjugate gradients (close_band).
+constexpr std::size_t kClosureBlock = 1024;
 
 template <int D>
 class Faces {
@@ -450,62 +452,93 @@ class Faces {
     }
     // L g = -B with (L g)_i = g_i sum_j w_ij - sum_{j in band} w_ij g_j (j over the band and the
     // surface particles, g = 0 on the latter): symmetric positive definite, solved by conjugate
-    // gradients, the D components side by side, serially so that the sums do not depend on the
-    // thread count. The band's pairs within the closure first, as (slot, weight) rows.
+    // gradients, the D components side by side. The band's pairs within the closure first, as
+    // (slot, weight) rows.
     auto& row_start = s_.band_row;
     auto& row_slot = s_.band_col;
     auto& row_weight = s_.band_weight;
     std::vector<double>& diagonal = s_.band_diagonal;
-    row_start.assign(1, 0);
-    row_slot.clear();
-    row_weight.clear();
+    // Counted and filled row by row in parallel, laid out by a prefix sum in between.
+    row_start.resize(band.size() + 1);
+    row_start[0] = 0;
     diagonal.assign(band.size(), 0.0);
-    for (std::size_t b = 0; b < band.size(); ++b) {
+#pragma omp parallel for schedule(static) if (m >= kMinParallelParticles)
+    for (std::int64_t b = 0; b < m; ++b) {
       const std::size_t i = static_cast<std::size_t>(band[b]);
+      Index count = 0;
       for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
         const Index j = s_.pairs.indices[k];
         if (s_.face_of[k] < 0 || !in_closure(j)) continue;
         diagonal[b] += s_.weights[k];
-        if (s_.band_slot[j] >= 0) {
-          row_slot.push_back(s_.band_slot[j]);
-          row_weight.push_back(s_.weights[k]);
-        }
+        count += s_.band_slot[j] >= 0;
       }
-      row_start.push_back(static_cast<Index>(row_slot.size()));
+      row_start[b + 1] = count;
+    }
+    for (std::size_t b = 0; b < band.size(); ++b) row_start[b + 1] += row_start[b];
+    row_slot.resize(static_cast<std::size_t>(row_start[band.size()]));
+    row_weight.resize(row_slot.size());
+#pragma omp parallel for schedule(static) if (m >= kMinParallelParticles)
+    for (std::int64_t b = 0; b < m; ++b) {
+      const std::size_t i = static_cast<std::size_t>(band[b]);
+      Index e = row_start[b];
+      for (Index k = s_.pairs.offsets[i]; k < s_.pairs.offsets[i + 1]; ++k) {
+        const Index j = s_.pairs.indices[k];
+        if (s_.face_of[k] < 0 || !in_closure(j) || s_.band_slot[j] < 0) continue;
+        row_slot[e] = s_.band_slot[j];
+        row_weight[e++] = s_.weights[k];
+      }
     }
     const std::size_t nb = band.size();
     std::vector<Vec<D>>& x = s_.band_g;
     x.assign(nb, Vec<D>::Zero());
     std::vector<Vec<D>> r(nb), d(nb), Ld(nb);
-    Vec<D> rr = Vec<D>::Zero();
-    for (std::size_t b = 0; b < nb; ++b) {
+    // Every sum over the band is taken over fixed blocks of kClosureBlock entries, in order within
+    // a block and then block by block: the blocks run in parallel, and the sums (so the iterates)
+    // do not depend on the thread count.
+    const std::size_t n_blocks = (nb + kClosureBlock - 1) / kClosureBlock;
+    std::vector<Vec<D>> partial(n_blocks);
+    const auto blocks = static_cast<std::int64_t>(n_blocks);
+    const bool parallel = nb >= static_cast<std::size_t>(kMinParallelParticles);
+    auto block_sum = [&](auto&& entry) {
+#pragma omp parallel for schedule(static) if (parallel)
+      for (std::int64_t k = 0; k < blocks; ++k) {
+        Vec<D> sum = Vec<D>::Zero();
+        const std::size_t last = std::min(nb, static_cast<std::size_t>(k + 1) * kClosureBlock);
+        for (std::size_t b = static_cast<std::size_t>(k) * kClosureBlock; b < last; ++b) sum += entry(b);
+        partial[k] = sum;
+      }
+      Vec<D> total = Vec<D>::Zero();
+      for (const Vec<D>& part : partial) total += part;
+      return total;
+    };
+    Vec<D> rr = block_sum([&](std::size_t b) {
       r[b] = diagonal[b] > 0.0 ? Vec<D>(-s_.band_open[b]) : Vec<D>(Vec<D>::Zero());  // no closure pair: nothing to correct
       d[b] = r[b];
-      rr += r[b].cwiseProduct(r[b]);
-    }
+      return Vec<D>(r[b].cwiseProduct(r[b]));
+    });
     const Vec<D> target = kClosureTolerance * kClosureTolerance * rr;
     for (int iteration = 0; iteration < kClosureIterations && (rr.array() > target.array()).any(); ++iteration) {
-      Vec<D> dLd = Vec<D>::Zero();
-      for (std::size_t b = 0; b < nb; ++b) {
+      const Vec<D> dLd = block_sum([&](std::size_t b) {
         Vec<D> sum = diagonal[b] * d[b];
         for (Index e = row_start[b]; e < row_start[b + 1]; ++e) sum -= row_weight[e] * d[row_slot[e]];
         Ld[b] = sum;
-        dLd += d[b].cwiseProduct(sum);
-      }
+        return Vec<D>(d[b].cwiseProduct(sum));
+      });
       // A converged component (or one without a right-hand side) stops moving.
       Vec<D> alpha = Vec<D>::Zero();
       for (int c = 0; c < D; ++c)
         if (rr[c] > target[c] && dLd[c] > 0.0) alpha[c] = rr[c] / dLd[c];
-      Vec<D> rr_next = Vec<D>::Zero();
-      for (std::size_t b = 0; b < nb; ++b) {
+      const Vec<D> rr_next = block_sum([&](std::size_t b) {
         x[b] += alpha.cwiseProduct(d[b]);
         r[b] -= alpha.cwiseProduct(Ld[b]);
-        rr_next += r[b].cwiseProduct(r[b]);
-      }
+        return Vec<D>(r[b].cwiseProduct(r[b]));
+      });
       Vec<D> beta = Vec<D>::Zero();
       for (int c = 0; c < D; ++c)
         if (rr[c] > 0.0) beta[c] = rr_next[c] / rr[c];
-      for (std::size_t b = 0; b < nb; ++b) d[b] = r[b] + beta.cwiseProduct(d[b]);
+      const auto count = static_cast<std::int64_t>(nb);
+#pragma omp parallel for schedule(static) if (parallel)
+      for (std::int64_t b = 0; b < count; ++b) d[b] = r[b] + beta.cwiseProduct(d[b]);
       rr = rr_next;
     }
     // The corrected faces, each once from its lower particle's row (a surface particle's faces
