@@ -308,6 +308,16 @@ void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
     into.weights.assign(w.rows.begin(), w.rows.end());
     into.batched = false;
   };
+  // Each set's growth sequence and minimum, once (the cone's cosine is not free).
+  struct Growth {
+    std::array<Attempt, 3> tries;
+    int count, minimum;
+  };
+  std::vector<Growth> growth(n_sets);
+  for (std::size_t s = 0; s < n_sets; ++s) {
+    growth[s].count = attempts(per_stencil[s], growth[s].tries);
+    growth[s].minimum = stencil_minimum(D, per_stencil[s].order);
+  }
   for (std::size_t block = first; block < last; block += kFitLanes) {
     const int lanes = static_cast<int>(std::min<std::size_t>(kFitLanes, last - block));
     for (int l = 0; l < lanes; ++l) {
@@ -317,9 +327,9 @@ void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
         const WlsOptions& o = per_stencil[s];
         PendingRows& pr = pending[s][l];
         // The first growth attempt with enough points, the one fit_query would fit first.
-        std::array<Attempt, 3> tries;
-        const int n_tries = attempts(o, tries);
-        const int minimum = stencil_minimum(D, o.order);
+        const std::array<Attempt, 3>& tries = growth[s].tries;
+        const int n_tries = growth[s].count;
+        const int minimum = growth[s].minimum;
         int t = 0;
         for (; t < n_tries; ++t) {
           select(ws, o, o.order, tries[t]);

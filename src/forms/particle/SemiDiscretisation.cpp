@@ -224,11 +224,18 @@ void SemiDiscretisation<D>::update_geometry() {
                 const double d2 = squared_distance(box_, x[i], x[j]);
                 if (d2 <= r2) row.push_back({j, d2});
               }
+              // The Verlet row is in the order of the build's distances, so nearly in today's:
+              // insertion sort is about one pass. The image part, in its search's order, is
+              // merged in. (index, d2) pairs are distinct, so this is the order std::sort gives.
+              for (std::size_t a = 1; a < row.size(); ++a)
+                for (std::size_t b = a; b > 0 && row[b] < row[b - 1]; --b) std::swap(row[b], row[b - 1]);
               if (images) {
+                const auto fluid_end = static_cast<std::ptrdiff_t>(row.size());
                 for (const Index k : image_pairs_.of(i))
                   row.push_back({static_cast<Index>(n + k), squared_distance(box_, x[i], images_.x[k])});
+                std::sort(row.begin() + fluid_end, row.end());
+                std::inplace_merge(row.begin(), row.begin() + fluid_end, row.end());
               }
-              std::sort(row.begin(), row.end());
               for (const Neighbor& nb : row) out.push_back(nb.index);
             },
             neighbors_, rows_);
