@@ -1,8 +1,9 @@
 #pragma once
-// A std::vector whose resize leaves new elements of trivial types uninitialised (default-
-// initialised): for large buffers that are filled in parallel right after they are sized, where
-// a value-initialising resize is a serial memset of the whole buffer (the operator sets' weights:
-// 10 % of a two-thread step of the 2D disk, docs/performance.md, round 8).
+// A std::vector whose resize leaves new elements default-initialised (for doubles, indices and
+// Eigen vectors: not written), for large buffers that are filled in full right after they are
+// sized, where a value-initialising resize is a pass of memset over the whole buffer: the flux
+// form's per-stage faces and weights (docs/performance.md, "Round 4", face rows) and the operator
+// sets' neighbours and weights (a serial memset in the threaded build: "Round 8").
 #include <memory>
 #include <new>
 #include <type_traits>
@@ -12,12 +13,14 @@
 namespace lpm {
 
 template <class T>
-struct DefaultInitAllocator : std::allocator<T> {
-  using std::allocator<T>::allocator;
+struct UninitialisedAllocator : std::allocator<T> {
   template <class U>
   struct rebind {
-    using other = DefaultInitAllocator<U>;
+    using other = UninitialisedAllocator<U>;
   };
+  UninitialisedAllocator() = default;
+  template <class U>
+  UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
   template <class U>
   void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
     ::new (static_cast<void*>(p)) U;
@@ -29,6 +32,6 @@ struct DefaultInitAllocator : std::allocator<T> {
 };
 
 template <class T>
-using NoInitVector = std::vector<T, DefaultInitAllocator<T>>;
+using NoInitVector = std::vector<T, UninitialisedAllocator<T>>;
 
 }  // namespace lpm

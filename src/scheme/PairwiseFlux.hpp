@@ -97,6 +97,7 @@
 #include "eos/Eos.hpp"
 #include "geometry/Box.hpp"
 #include "geometry/KeyDoc.hpp"
+#include "geometry/NoInitVector.hpp"
 #include "neighbors/NeighborList.hpp"
 #include "neighbors/NeighborSearch.hpp"
 #include "particles/Particles.hpp"
@@ -183,29 +184,6 @@ struct PairShear {
   double work;   // force . (tangential velocity of the face): its work on lo
 };
 
-// An allocator whose resize leaves new elements default-initialised (for doubles and Eigen
-// vectors: not written), for the per-stage arrays that the stage writes in full before reading:
-// a value-initialising resize would clear the faces and weights of every stage (its cost:
-// docs/performance.md, "Round 4", face rows).
-template <class T>
-struct UninitialisedAllocator : std::allocator<T> {
-  template <class U>
-  struct rebind {
-    using other = UninitialisedAllocator<U>;
-  };
-  UninitialisedAllocator() = default;
-  template <class U>
-  UninitialisedAllocator(const UninitialisedAllocator<U>&) noexcept {}
-  template <class U>
-  void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>) {
-    ::new (static_cast<void*>(p)) U;
-  }
-  template <class U, class... Args>
-  void construct(U* p, Args&&... args) {
-    ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
-  }
-};
-
 template <int D>
 struct PairwiseScratch {
   using Matrix = Eigen::Matrix<double, D, D>;
@@ -216,8 +194,8 @@ struct PairwiseScratch {
   std::vector<Index> face_of;
   std::size_t face_count = 0;
   // At the stage; written in full (every stored face's A, and the flux of each with area) before read.
-  std::vector<PairFace<D>, UninitialisedAllocator<PairFace<D>>> faces;
-  std::vector<double, UninitialisedAllocator<double>> weights;  // w_ij at the stage, per position in `pairs`
+  NoInitVector<PairFace<D>> faces;
+  NoInitVector<double> weights;  // w_ij at the stage, per position in `pairs`
   std::vector<PairShear<D>> shears;  // with shear dissipation only: of `faces`
   std::vector<double> h;     // local spacing at the step's start
   std::vector<Matrix> E_inv; // E_i^-1 at the stage's positions
