@@ -47,10 +47,18 @@ struct WlsWorkspace<D>::Impl {
   FitScratch<D> fit;
   // Stencil selection; reserved once, grown only if a neighbour list is longer than any before.
   std::vector<Candidate<D>> candidates;
-  std::vector<int> eligible, eligible_rank, rank_start, by_round, chosen;
-  int n_eligible = 0;  // valid entries of eligible, eligible_rank, by_round
-  SelectionKey selection_key{};
-  bool selection_valid = false;  // eligible/by_round hold selection_key's order for these candidates
+  // The eligible candidates of a rule in round order (Operators.cpp, order_by_round); a one-sided
+  // rule's pass orders both sides of its axis, into a pair of slots (2p: side +1, 2p + 1: side -1;
+  // central: 2p). Two pairs, so that a cone and the half-space it grows to are both kept.
+  struct RoundOrder {
+    std::vector<int> eligible, eligible_rank, rank_start, by_round;
+    int n_eligible = 0;  // valid entries of eligible, eligible_rank, by_round
+    SelectionKey key{};
+    bool valid = false;  // holds key's order for these candidates
+  };
+  std::array<RoundOrder, 4> orders;
+  int next_pair = 0;  // the pair the next pass overwrites
+  std::vector<int> chosen;
   std::vector<Vec<D>> offsets;
   std::vector<double> rows;
 };

@@ -35,7 +35,7 @@ void gather(WlsWorkspace<D>& ws, std::span<const Vec<D>> x, const NeighborList& 
   const auto kept = std::remove_if(c.begin(), c.end(), [&](const Candidate<D>& a) { return a.r <= kCoincident * r_far; });
   coincident += static_cast<std::size_t>(c.end() - kept);
   c.erase(kept, c.end());
-  ws.impl().selection_valid = false;
+  for (auto& o : ws.impl().orders) o.valid = false;
   // The list is sorted already by contract; insertion sort costs one pass then and keeps ties stable.
   for (std::size_t a = 1; a < c.size(); ++a)
     for (std::size_t b = a; b > 0 && c[b].r < c[b - 1].r; --b) std::swap(c[b], c[b - 1]);
@@ -70,68 +70,87 @@ int group_of(const Rule& rule, const Vec<D>& d, double r) {
   return g;
 }
 
-// The eligible candidates of a rule, in round order: w.eligible (candidate positions),
-// w.eligible_rank (round of each) and w.by_round (positions in eligible, by round, distance
-// order within a round).
+// The eligible candidates of a rule in round order, into o: o.eligible (candidate positions),
+// o.eligible_rank (round of each) and o.by_round (positions in eligible, by round, distance order
+// within a round). A one-sided rule's pass does both sides of its axis at once (the sign groups
+// leave the axis out, so they are the same for both), into the slots of pair `pair` (2 pair: side
+// +1, 2 pair + 1: side -1).
 template <int D>
-void order_by_round(WlsWorkspace<D>& ws, const Rule& rule) {
+void order_by_round(WlsWorkspace<D>& ws, const Rule& rule, int pair) {
   auto& w = ws.impl();
   const auto& c = w.candidates;
   const int n = static_cast<int>(c.size());
-  // Sized to the candidates (grown only), filled by index: w.n_eligible entries are valid.
-  if (static_cast<int>(w.eligible.size()) < n) {
-    w.eligible.resize(n);
-    w.eligible_rank.resize(n);
-    w.by_round.resize(n);
+  const int sides = rule.central ? 1 : 2;
+  for (int q = 0; q < sides; ++q) {
+    auto& o = w.orders[2 * pair + q];
+    // Sized to the candidates (grown only), filled by index: o.n_eligible entries are valid.
+    if (static_cast<int>(o.eligible.size()) < n) {
+      o.eligible.resize(n);
+      o.eligible_rank.resize(n);
+      o.by_round.resize(n);
+    }
   }
-  std::array<int, 27> group_size{};
-  int count = 0, rounds = 0;
+  std::array<std::array<int, 27>, 2> group_size{};
+  std::array<int, 2> count{}, rounds{};
+  const Rule plus{rule.central, rule.axis, 1, rule.cos_cone}, minus{rule.central, rule.axis, -1, rule.cos_cone};
   for (int k = 0; k < n; ++k) {
-    // Written for every candidate, kept (count advanced) only for the eligible ones.
-    const int in = static_cast<int>(eligible(rule, c[k].d, c[k].r));
     const int g = group_of(rule, c[k].d, c[k].r);
-    const int rank = group_size[g];
-    group_size[g] = rank + in;
-    w.eligible[count] = k;
-    w.eligible_rank[count] = rank;
-    count += in;
-    rounds = std::max(rounds, in * (rank + 1));
+    for (int q = 0; q < sides; ++q) {
+      // Written for every candidate, kept (count advanced) only for the eligible ones.
+      auto& o = w.orders[2 * pair + q];
+      const int in = static_cast<int>(eligible(q == 0 ? plus : minus, c[k].d, c[k].r));
+      const int rank = group_size[q][g];
+      group_size[q][g] = rank + in;
+      o.eligible[count[q]] = k;
+      o.eligible_rank[count[q]] = rank;
+      count[q] += in;
+      rounds[q] = std::max(rounds[q], in * (rank + 1));
+    }
   }
-  w.n_eligible = count;
-  // Counting sort by round keeps distance order within a round.
-  w.rank_start.assign(rounds + 1, 0);
-  for (int e = 0; e < count; ++e) ++w.rank_start[w.eligible_rank[e] + 1];
-  for (int q = 0; q < rounds; ++q) w.rank_start[q + 1] += w.rank_start[q];
-  for (int e = 0; e < count; ++e) w.by_round[w.rank_start[w.eligible_rank[e]]++] = e;
+  for (int q = 0; q < sides; ++q) {
+    auto& o = w.orders[2 * pair + q];
+    o.n_eligible = count[q];
+    // Counting sort by round keeps distance order within a round.
+    o.rank_start.assign(rounds[q] + 1, 0);
+    for (int e = 0; e < count[q]; ++e) ++o.rank_start[o.eligible_rank[e] + 1];
+    for (int r = 0; r < rounds[q]; ++r) o.rank_start[r + 1] += o.rank_start[r];
+    for (int e = 0; e < count[q]; ++e) o.by_round[o.rank_start[o.eligible_rank[e]]++] = e;
+    o.key = SelectionKey{rule.central, rule.axis, rule.central ? rule.side : (q == 0 ? 1 : -1), rule.cos_cone};
+    o.valid = true;
+  }
 }
 
 // Appends up to target (plus ties) eligible candidates to chosen, groups taking turns by distance.
 // The round order depends only on the rule, so it is kept for the next call with the same rule
-// on the same candidates (the order-1 and order-2 stencils of one side).
+// on the same candidates (the order-1 and order-2 stencils of one side, and the other side).
 template <int D>
 void select_balanced(WlsWorkspace<D>& ws, const Rule& rule, int target) {
   auto& w = ws.impl();
   const auto& c = w.candidates;
   const SelectionKey key{rule.central, rule.axis, rule.side, rule.cos_cone};
-  if (!(w.selection_valid && w.selection_key == key)) {
-    order_by_round(ws, rule);
-    w.selection_key = key;
-    w.selection_valid = true;
+  const int side = rule.central || rule.side > 0 ? 0 : 1;
+  int pair = 0;
+  while (pair < 2 && !(w.orders[2 * pair + side].valid && w.orders[2 * pair + side].key == key)) ++pair;
+  if (pair == 2) {
+    pair = w.next_pair;
+    w.next_pair = 1 - pair;
+    order_by_round(ws, rule, pair);
   }
+  const auto& o = w.orders[2 * pair + side];
   const int capacity = max_stencil_size<D>() - static_cast<int>(w.chosen.size());
-  const int available = w.n_eligible;
+  const int available = o.n_eligible;
   int taken = std::min({target, available, capacity});
   if (taken > 0) {
-    const int last = w.by_round[taken - 1];
+    const int last = o.by_round[taken - 1];
     while (taken < std::min(available, capacity)) {
-      const int next = w.by_round[taken];
-      if (w.eligible_rank[next] != w.eligible_rank[last] ||
-          c[w.eligible[next]].r > c[w.eligible[last]].r * (1.0 + kTie))
+      const int next = o.by_round[taken];
+      if (o.eligible_rank[next] != o.eligible_rank[last] ||
+          c[o.eligible[next]].r > c[o.eligible[last]].r * (1.0 + kTie))
         break;
       ++taken;
     }
   }
-  for (int t = 0; t < taken; ++t) w.chosen.push_back(w.eligible[w.by_round[t]]);
+  for (int t = 0; t < taken; ++t) w.chosen.push_back(o.eligible[o.by_round[t]]);
 }
 
 struct Attempt {
