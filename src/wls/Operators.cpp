@@ -158,19 +158,25 @@ struct Attempt {
   int scale;
 };
 
-// Growth sequence: the cone, the half-space, then the half-space with twice the points.
-int attempts(const WlsOptions& o, std::array<Attempt, 3>& out) {
+// Growth sequence: the cone, the half-space, then the half-space with twice the points. Made
+// once per set and build (the cone's cosine is a libm call), not per query.
+struct Growth {
+  std::array<Attempt, 3> tries;
+  int count = 0;
+};
+
+Growth growth_of(const WlsOptions& o) {
+  Growth g;
   if (o.stencil.kind == StencilKind::central) {
-    out[0] = {0.0, 1};
-    out[1] = {0.0, 2};
-    return 2;
+    g.tries[g.count++] = {0.0, 1};
+    g.tries[g.count++] = {0.0, 2};
+    return g;
   }
   const double cos_cone = std::cos(o.cone_half_angle_deg * std::numbers::pi / 180.0);
-  int n = 0;
-  if (o.cone_half_angle_deg < 90.0) out[n++] = {cos_cone, 1};
-  out[n++] = {0.0, 1};
-  out[n++] = {0.0, 2};
-  return n;
+  if (o.cone_half_angle_deg < 90.0) g.tries[g.count++] = {cos_cone, 1};
+  g.tries[g.count++] = {0.0, 1};
+  g.tries[g.count++] = {0.0, 2};
+  return g;
 }
 
 template <int D>
@@ -188,13 +194,14 @@ void select(WlsWorkspace<D>& ws, const WlsOptions& o, int order, const Attempt& 
   if (across > 0) select_balanced(ws, Rule{false, s.axis, -s.side, attempt.cos_cone}, across);
 }
 
-// Fits query i (candidates gathered) into w.rows / w.chosen; returns the order reached.
+// Fits query i (candidates gathered) into w.rows / w.chosen, growing its stencil along
+// growth_of(o); returns the order reached.
 template <int D>
-int fit_query(WlsWorkspace<D>& ws, const WlsOptions& o, std::span<const int> solution_rows) {
+int fit_query(WlsWorkspace<D>& ws, const WlsOptions& o, const Growth& growth, std::span<const int> solution_rows) {
   const int n_rows = static_cast<int>(solution_rows.size());
   auto& w = ws.impl();
-  std::array<Attempt, 3> tries;
-  const int n_tries = attempts(o, tries);
+  const std::array<Attempt, 3>& tries = growth.tries;
+  const int n_tries = growth.count;
   auto load = [&](int order, const Attempt& a) {
     select(ws, o, order, a);
     w.offsets.clear();
@@ -316,10 +323,16 @@ void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
   auto rows_of = [&](std::size_t s) {
     return std::span<const int>(solution_rows[s].data(), static_cast<std::size_t>(sets[s].n_rows));
   };
+  std::vector<Growth> growth(n_sets);
+  std::vector<int> minimum_points(n_sets);
+  for (std::size_t s = 0; s < n_sets; ++s) {
+    growth[s] = growth_of(per_stencil[s]);
+    minimum_points[s] = stencil_minimum(D, per_stencil[s].order);
+  }
   // The full path for query i and set s (candidates gathered), into `into`.
   auto fit_alone = [&](std::size_t s, PendingRows& into) {
     const std::int64_t normal_before = w.fit.normal_equation_fits, qr_before = w.fit.qr_fits;
-    into.order = fit_query(ws, per_stencil[s], rows_of(s));
+    into.order = fit_query(ws, per_stencil[s], growth[s], rows_of(s));
     sets[s].normal_equation_fits += w.fit.normal_equation_fits - normal_before;
     sets[s].qr_fits += w.fit.qr_fits - qr_before;
     into.neighbors.clear();
@@ -327,16 +340,6 @@ void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
     into.weights.assign(w.rows.begin(), w.rows.end());
     into.batched = false;
   };
-  // Each set's growth sequence and minimum, once (the cone's cosine is not free).
-  struct Growth {
-    std::array<Attempt, 3> tries;
-    int count, minimum;
-  };
-  std::vector<Growth> growth(n_sets);
-  for (std::size_t s = 0; s < n_sets; ++s) {
-    growth[s].count = attempts(per_stencil[s], growth[s].tries);
-    growth[s].minimum = stencil_minimum(D, per_stencil[s].order);
-  }
   for (std::size_t block = first; block < last; block += kFitLanes) {
     const int lanes = static_cast<int>(std::min<std::size_t>(kFitLanes, last - block));
     for (int l = 0; l < lanes; ++l) {
@@ -348,7 +351,7 @@ void build_range(std::span<const Vec<D>> positions, const NeighborList& neighbor
         // The first growth attempt with enough points, the one fit_query would fit first.
         const std::array<Attempt, 3>& tries = growth[s].tries;
         const int n_tries = growth[s].count;
-        const int minimum = growth[s].minimum;
+        const int minimum = minimum_points[s];
         int t = 0;
         for (; t < n_tries; ++t) {
           select(ws, o, o.order, tries[t]);
