@@ -275,21 +275,20 @@ std::int64_t NativeStepper<D>::build_axis(int a, int order, bool refit) {
     sets.push_back(o);
   }
   std::vector<WlsOperators<D>>& into = order >= 2 ? second_ : first_;
-  std::vector<WlsOperators<D>>& built = axis_operators_[order >= 2];
   auto swap_in_out = [&] {
-    for (int side = 0; side < 2; ++side) std::swap(into[2 * a + side], built[side]);
+    for (int side = 0; side < 2; ++side) std::swap(into[2 * a + side], axis_operators_[side]);
   };
   const std::span<const Vec<D>> at = axis_positions(a);
   std::int64_t failed = 0;
   if (refit) {
-    built.resize(sets.size());
+    axis_operators_.resize(sets.size());
     swap_in_out();
-    failed = refit_operator_sets<D>(at, box_, std::span<const WlsOptions>(sets), built, build_scratch_);
+    failed = refit_operator_sets<D>(at, box_, std::span<const WlsOptions>(sets), axis_operators_, build_scratch_);
   } else {
-    build_operator_sets<D>(at, neighbors_, box_, std::span<const WlsOptions>(sets), built, build_scratch_);
-    counters_.operator_builds += static_cast<std::int64_t>(built.size());
+    build_operator_sets<D>(at, neighbors_, box_, std::span<const WlsOptions>(sets), axis_operators_, build_scratch_);
+    counters_.operator_builds += static_cast<std::int64_t>(axis_operators_.size());
   }
-  for (const auto& ops : built) {
+  for (const auto& ops : axis_operators_) {
     counters_.wls_normal_equation_fits += ops.normal_equation_fits;
     counters_.wls_qr_fits += ops.qr_fits;
   }

@@ -177,9 +177,7 @@ class NativeStepper {
   // first_[2a], [2a + 1] hold this geometry's sets (second-order methods build them on demand).
   std::array<bool, D> first_ready_{};
   double dt_operators_ = 0.0;                    // the dt the operators were built for
-  // One axis's pair while building, per order (first, second): a build reuses the buffers of
-  // the same order's last sets, which have about its size (no regrowth, no page faults).
-  std::array<std::vector<WlsOperators<D>>, 2> axis_operators_;
+  std::vector<WlsOperators<D>> axis_operators_;  // one axis's pair while building
   std::vector<std::vector<double>> velocity_;    // velocity components over the sources
   std::vector<Vec<D>> moved_;                    // sources moved by dt/2 across one axis
   OperatorBuildScratch<D> build_scratch_;
